@@ -1,0 +1,13 @@
+"""bsc_gym: Gymnasium environments and algorithms for blended shared control.
+
+Importing the package registers every environment id (see :mod:`bsc_gym.registration`);
+``gym.make("bsc_gym:bsc/<Task>-v<N>")`` imports it for you.
+"""
+
+from .registration import ENV_TABLE, register_envs, registered_ids
+
+__version__ = "0.1.0"
+
+register_envs(ENV_TABLE)
+
+__all__ = ["ENV_TABLE", "__version__", "register_envs", "registered_ids"]

@@ -1,0 +1,1 @@
+"""Synthetic human operators (DESIGN.md: planner + motor filters). Not yet implemented."""

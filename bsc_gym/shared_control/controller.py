@@ -1,0 +1,380 @@
+"""The BSC controller: predict -> blend -> adjust -> bookkeeping, one object per run.
+
+Runs without gymnasium, so the same object serves simulation wrappers and hardware
+nodes. Everything is in normalized coordinates (SPEC conventions): the controller sees
+the measured configuration ``x``, the operator input ``u_h`` and the learned model; it
+never sees the task's ground-truth plan.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ._checks import FloatArray, as_array, as_vector, check_choice, check_real, clip
+from .adjustment import AEHR, SWAI, hstf
+from .blending import authority
+from .intent import SubgoalPredictor, TransitionLearner, estm, uniform_transitions
+from .learning import SubgoalModel
+
+Mode = Literal["manual", "bsc", "bsc_sa"]
+MODES: tuple[str, ...] = ("manual", "bsc", "bsc_sa")
+
+# 0.95 quantiles of the chi-square distribution with 1..10 degrees of freedom.
+_CHI2_95 = (3.841, 5.991, 7.815, 9.488, 11.070, 12.592, 14.067, 15.507, 16.919, 18.307)
+
+
+def chi2_95(dof: int) -> float:
+    """0.95 quantile of chi-square(``dof``): table to 10, Wilson-Hilferty beyond."""
+    if dof <= len(_CHI2_95):
+        return _CHI2_95[dof - 1]
+    h = 2.0 / (9.0 * dof)
+    return dof * (1.0 - h + 1.6448536 * math.sqrt(h)) ** 3
+
+
+@dataclass(frozen=True)
+class BSCConfig:
+    """Parameters of :class:`BSCController`, chosen a priori (never tuned on evaluation).
+
+    Attributes:
+        mode: ``"manual"`` (identity; prediction still logged), ``"bsc"`` (prediction +
+            BSC/CA + DSC/OEM) or ``"bsc_sa"`` (plus AEHR/SWAI subgoal adjustment).
+        transitions: ``"estm"`` (fixed, eq. 3.2) or ``"learned"`` (online, eqs. 3.13-3.15).
+        q: ESTM probability of the nominal order, in [0, 1].
+        Q: convergence limit of learned transitions, in (1/n, 1).
+        learn_from: initial matrix for learning: ``"uniform"`` (3.10) or ``"estm"``.
+        zero_input_tol: input norm below which the operator gives no input.
+        visit_rule: ``"ellipsoid"`` (inside the subgoal cluster's 95 % ellipsoid, every
+            semi-axis floored at ``visit_min_radius``) or ``"tolerance"`` (normalized
+            infinity-norm distance <= ``reach_tol``).
+        visit_min_radius: floor of the ellipsoid semi-axes (normalized units).
+        reach_tol: tolerance of the ``"tolerance"`` rule (normalized units).
+        theta_d: deviation threshold angle [rad], in [0, pi].
+        kappa: DSC saturation, > 0 (1 for normalized inputs).
+        nu: OEM gain scale, > 0 (eq. 4.6).
+        p_in: fixed automation weight inside the AEHR, in [0, 0.5) (human dominant).
+        hstf_mu: HSTF upper limit, in [0, 1].
+        hstf_kappa: HSTF sharpness, > 0.
+        hstf_xi: HSTF slope, in (0, 1).
+        aehr_min_edge: minimum AEHR edge (normalized units; our addition, see ``AEHR``).
+        swai_beta: SWAI skill weight [1/s]; about the normalized joint rate per unit input.
+        low: lower bound of the action space.
+        high: upper bound of the action space.
+    """
+
+    mode: Mode = "bsc"
+    transitions: Literal["estm", "learned"] = "estm"
+    q: float = 0.5
+    Q: float = 0.5
+    learn_from: Literal["uniform", "estm"] = "uniform"
+    zero_input_tol: float = 1e-3
+    visit_rule: Literal["ellipsoid", "tolerance"] = "ellipsoid"
+    visit_min_radius: float = 0.15
+    reach_tol: float = 0.10
+    theta_d: float = math.radians(75.0)
+    kappa: float = 1.0
+    nu: float = 20.0
+    p_in: float = 0.3
+    hstf_mu: float = 0.2
+    hstf_kappa: float = 10.0
+    hstf_xi: float = 0.5
+    aehr_min_edge: float = 0.25
+    swai_beta: float = 0.5
+    low: float = -1.0
+    high: float = 1.0
+
+    def __post_init__(self) -> None:
+        check_choice("mode", self.mode, MODES)
+        check_choice("transitions", self.transitions, ("estm", "learned"))
+        check_choice("learn_from", self.learn_from, ("uniform", "estm"))
+        check_choice("visit_rule", self.visit_rule, ("ellipsoid", "tolerance"))
+        check_real("q", self.q, low=0.0, high=1.0)
+        check_real("Q", self.Q, low=0.0, high=1.0, low_open=True, high_open=True)
+        check_real("zero_input_tol", self.zero_input_tol, low=0.0)
+        check_real("visit_min_radius", self.visit_min_radius, low=0.0, low_open=True)
+        check_real("reach_tol", self.reach_tol, low=0.0, low_open=True)
+        check_real("theta_d", self.theta_d, low=0.0, high=math.pi)
+        check_real("kappa", self.kappa, low=0.0, low_open=True)
+        check_real("nu", self.nu, low=0.0, low_open=True)
+        check_real("p_in", self.p_in, low=0.0, high=0.5, high_open=True)
+        hstf(0.0, mu=self.hstf_mu, kappa=self.hstf_kappa, xi=self.hstf_xi)  # validates
+        check_real("aehr_min_edge", self.aehr_min_edge, low=0.0)
+        check_real("swai_beta", self.swai_beta, low=0.0, low_open=True)
+        check_real("low", self.low)
+        check_real("high", self.high)
+        if not self.low < self.high:
+            raise ValueError(f"low, high: expected low < high, got {self.low} >= {self.high}")
+
+
+class BSCController:
+    """Blended shared control over a learned subgoal model (SPEC §2-4).
+
+    Example:
+        >>> import numpy as np
+        >>> from bsc_gym.shared_control import BSCController, BSCConfig, SubgoalModel
+        >>> model = SubgoalModel.from_means([[-0.5, 0.0], [0.5, 0.0], [0.0, 0.5]])
+        >>> ctrl = BSCController(model, BSCConfig(mode="bsc"))
+        >>> ctrl.reset(np.array([-0.5, 0.0]))
+        >>> u_b, diag = ctrl.step(np.array([-0.3, 0.0]), np.array([1.0, 0.0]), dt=0.05)
+        >>> diag["target"]
+        1
+
+    Args:
+        model: the learned :class:`SubgoalModel` (or an ``(n, m)`` array of subgoals).
+        config: a :class:`BSCConfig`.
+    """
+
+    def __init__(self, model: SubgoalModel | ArrayLike, config: BSCConfig | None = None) -> None:
+        if not isinstance(model, SubgoalModel):
+            model = SubgoalModel.from_means(model)
+        self.model = model
+        self.config = config if config is not None else BSCConfig()
+        if not isinstance(self.config, BSCConfig):
+            raise ValueError(f"config: expected a BSCConfig, got {type(self.config).__name__}")
+        n, m = model.n_subgoals, model.dim
+        if n < 2:
+            raise ValueError(f"model: expected at least 2 subgoals, got {n}")
+        cfg = self.config
+        check_real("Q", cfg.Q, low=1.0 / n, high=1.0, low_open=True, high_open=True)
+        self._visit_shape = self._visit_matrices(model)
+        self._predictor = SubgoalPredictor(model.means, estm(n, cfg.q),
+                                           zero_tol=cfg.zero_input_tol)
+        self._swai = SWAI(m, cfg.swai_beta)
+        self._learner: TransitionLearner | None = None
+        self._ready = False
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def n(self) -> int:
+        """Number of subgoals."""
+        return self.model.n_subgoals
+
+    @property
+    def dim(self) -> int:
+        """Number of controlled DOF ``m``."""
+        return self.model.dim
+
+    @property
+    def subgoals(self) -> FloatArray:
+        """Current (possibly adjusted) subgoals, read-only ``(n, m)``."""
+        return self._snapshot
+
+    @property
+    def transition_matrix(self) -> FloatArray:
+        """Copy of the transition matrix in use."""
+        return self._predictor.transition_matrix.copy()
+
+    @property
+    def last(self) -> int:
+        """Index of the last visited subgoal ``L``."""
+        self._require_reset()
+        return self._last
+
+    @property
+    def learner(self) -> TransitionLearner | None:
+        """The online transition learner, if ``transitions="learned"``."""
+        return self._learner
+
+    # ------------------------------------------------------------------ setup
+    def _visit_matrices(self, model: SubgoalModel) -> FloatArray:
+        """Quadratic forms ``A_j`` with ``x`` inside subgoal j iff ``d^T A_j d <= 1``."""
+        cfg = self.config
+        m = model.dim
+        if cfg.visit_rule == "tolerance":
+            return np.zeros((model.n_subgoals, m, m))
+        chi2 = chi2_95(m)
+        floor = cfg.visit_min_radius**2 / chi2
+        shapes = np.empty((model.n_subgoals, m, m))
+        for j, cov in enumerate(model.covariances):
+            eig, vec = np.linalg.eigh(0.5 * (cov + cov.T))
+            eig = np.maximum(eig, floor)
+            shapes[j] = (vec / (chi2 * eig)) @ vec.T
+        return shapes
+
+    def reset(self, x0: ArrayLike) -> None:
+        """Start a run at configuration ``x0``.
+
+        Restores the nominal subgoals and the initial transition matrix; the last visited
+        subgoal ``L`` is the one whose visit region contains ``x0``, else the nearest.
+        """
+        cfg = self.config
+        x = as_array("x0", x0, shape=(self.dim,))
+        n = self.n
+        self._subgoals = np.array(self.model.means, dtype=np.float64)
+        self._predictor.subgoals = self._subgoals
+        if cfg.transitions == "learned":
+            initial = uniform_transitions(n) if cfg.learn_from == "uniform" else estm(n, cfg.q)
+            self._learner = TransitionLearner(n, cfg.Q, initial)
+            self._predictor.transition_matrix = self._learner.matrix
+        else:
+            self._learner = None
+            self._predictor.transition_matrix = estm(n, cfg.q)
+        self._predictor.reset()
+        self._take_snapshot()
+        score = self._visit_scores(self._subgoals - x)
+        self._last = int(np.argmin(score))
+        self._begin_leg()
+        self._in_aehr = False
+        self._aehr: AEHR | None = None
+        self._frozen: tuple[Any, float] | None = None
+        self._swai.reset()
+        self._n_adjustments = 0
+        self._ready = True
+
+    def _require_reset(self) -> None:
+        if not self._ready:
+            raise RuntimeError("BSCController: call reset(x0) before step()")
+
+    def _take_snapshot(self) -> None:
+        snap = self._subgoals.copy()
+        snap.setflags(write=False)
+        self._snapshot = snap
+
+    def _begin_leg(self) -> None:
+        """Start tracking the actions of a new transition cycle from ``L``."""
+        self._left_last = False
+        self._theta_first: FloatArray | None = None
+        self._predicted = np.zeros(self.n, dtype=bool)
+
+    # ------------------------------------------------------------------ helpers
+    def _visit_scores(self, a_cl: FloatArray) -> FloatArray:
+        """Score <= 1 means inside the subgoal's visit region (``a_cl = lambda - x``)."""
+        if self.config.visit_rule == "tolerance":
+            return np.max(np.abs(a_cl), axis=1) / self.config.reach_tol
+        return np.einsum("ni,nij,nj->n", a_cl, self._visit_shape, a_cl)
+
+    def _visit_score(self, j: int, a_cl_j: FloatArray) -> float:
+        """:meth:`_visit_scores` of one subgoal."""
+        if self.config.visit_rule == "tolerance":
+            return float(np.max(np.abs(a_cl_j))) / self.config.reach_tol
+        return float(a_cl_j @ self._visit_shape[j] @ a_cl_j)
+
+    def _on_visit(self, j: int) -> None:
+        """Bookkeeping when subgoal ``j`` is visited: learning update, ``L = j``."""
+        if (
+            self._learner is not None
+            and j != self._last
+            and self._theta_first is not None
+            and self._predicted[j]
+        ):
+            self._learner.update(self._last, j, self._theta_first)
+        self._last = j
+        self._predictor.reset()
+        self._begin_leg()
+
+    def _track_leg(self, score_last: float, has_input: bool, pred: Any) -> None:
+        if not self._left_last and score_last > 1.0:
+            self._left_last = True
+        if self._left_last and has_input and self._learner is not None:
+            if self._theta_first is None:
+                self._theta_first = pred.theta.copy()
+            self._predicted[pred.target] = True
+
+    # ------------------------------------------------------------------ step
+    def step(self, x: ArrayLike, u_h: ArrayLike, dt: float) -> tuple[FloatArray, dict[str, Any]]:
+        """One control period: returns the blended command and diagnostics.
+
+        Args:
+            x: ``(m,)`` measured normalized configuration.
+            u_h: ``(m,)`` operator input (clipped to ``[low, high]``).
+            dt: control period [s], > 0.
+
+        Returns:
+            ``(u_b, diagnostics)``; ``u_b`` lies in ``[low, high]``. Diagnostics:
+            ``target``, ``p_star``, ``probabilities``, ``theta``, ``authority`` (weight of
+            the automatic input), ``u_auto``, ``last``, ``visited`` (index or ``None``),
+            ``in_aehr``, ``subgoals`` (read-only snapshot, replaced when one moves),
+            ``adjusted`` (index of the subgoal moved this step or ``None``).
+        """
+        self._require_reset()
+        m = self.dim
+        pos = as_vector("x", x, m)
+        u = clip(as_vector("u_h", u_h, m), self.config.low, self.config.high)
+        step_s = check_real("dt", dt, low=0.0, low_open=True)
+        return self._step(pos, u, step_s)
+
+    def _step(self, x: FloatArray, u: FloatArray, dt: float) -> tuple[FloatArray, dict[str, Any]]:
+        cfg = self.config
+        lam = self._subgoals
+        a_cl = lam - x
+        has_input = math.sqrt(float(u @ u)) >= cfg.zero_input_tol
+        visited: int | None = None
+        adjusted: int | None = None
+
+        if self._in_aehr:
+            pred, xi = self._frozen  # type: ignore[misc]
+            k = pred.target
+            reached = self._visit_score(k, a_cl[k]) <= 1.0
+            assert self._aehr is not None
+            if reached or not self._aehr.contains(x):
+                if np.any(self._swai.rho != 0.0):
+                    lam[k] = self._swai.apply(lam[k])
+                    adjusted = k
+                    self._n_adjustments += 1
+                    self._take_snapshot()
+                    a_cl = lam - x
+                self._swai.reset()
+                self._in_aehr = False
+                self._aehr = None
+                self._on_visit(k)
+                visited = k
+            else:
+                self._swai.accumulate(u, dt)
+                u_auto = cfg.kappa * np.tanh((0.5 * xi) * a_cl[k])
+                w = cfg.p_in
+                u_b = clip((1.0 - w) * u + w * u_auto, cfg.low, cfg.high)
+                return u_b, self._diagnostics(pred, w, u_auto, None, None)
+
+        pred = self._predictor.predict_unchecked(x, u, self._last, a_cl)
+        k = pred.target
+        d_k = a_cl[k]
+        norm_k = math.sqrt(float(d_k @ d_k))
+        phi = float(u @ d_k) / norm_k if norm_k > 0.0 else 0.0
+        xi = cfg.nu * max(phi, 0.0)
+        u_auto = cfg.kappa * np.tanh((0.5 * xi) * d_k)
+        w = 0.0 if cfg.mode == "manual" else authority(pred.p_star, pred.theta, cfg.theta_d)
+        u_b = u if w == 0.0 else clip((1.0 - w) * u + w * u_auto, cfg.low, cfg.high)
+
+        scores = self._visit_scores(a_cl)
+        score_last = float(scores[self._last])
+        entered = False
+        if cfg.mode == "bsc_sa" and scores[k] > 1.0:
+            box = AEHR.around(
+                lam[self._last], lam[k], mu=cfg.hstf_mu, kappa=cfg.hstf_kappa,
+                xi=cfg.hstf_xi, min_edge=cfg.aehr_min_edge,
+            )
+            if box.contains(x):
+                self._in_aehr = entered = True
+                self._aehr = box
+                self._frozen = (pred, xi)
+                self._swai.reset()
+        if not entered and visited is None:
+            scores[self._last] = np.inf
+            j = int(np.argmin(scores))
+            if scores[j] <= 1.0:
+                self._on_visit(j)
+                visited = j
+        if visited is None:
+            self._track_leg(score_last, has_input, pred)
+        return u_b, self._diagnostics(pred, w, u_auto, visited, adjusted)
+
+    def _diagnostics(
+        self, pred: Any, w: float, u_auto: FloatArray, visited: int | None, adjusted: int | None
+    ) -> dict[str, Any]:
+        return {
+            "target": pred.target,
+            "p_star": pred.p_star,
+            "probabilities": pred.probabilities,
+            "theta": pred.theta,
+            "authority": w,
+            "u_auto": u_auto,
+            "last": self._last,
+            "visited": visited,
+            "in_aehr": self._in_aehr,
+            "subgoals": self._snapshot,
+            "adjusted": adjusted,
+        }

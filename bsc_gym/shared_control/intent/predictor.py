@@ -1,0 +1,120 @@
+"""Target-subgoal prediction from ESTM and DADE (eqs. 3.7-3.9, 4.1; Algorithm 4)."""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .._checks import FloatArray, as_array, check_int, check_stochastic_matrix
+from .dade import ZERO_TOL, angles_from
+
+
+class Prediction(NamedTuple):
+    """Result of one prediction step.
+
+    Attributes:
+        target: index ``k`` of the predicted subgoal, ``argmax P`` (3.8).
+        p_star: its probability ``P_k`` (4.1).
+        probabilities: ``(n,)`` normalized ``P_j`` (3.9); they sum to 1.
+        theta: ``(n,)`` dynamic angle differences of the action behind the prediction.
+    """
+
+    target: int
+    p_star: float
+    probabilities: FloatArray
+    theta: FloatArray
+
+
+def combine(theta: FloatArray, prior: FloatArray) -> Prediction:
+    """``P_j ∝ prior_j exp(-theta_j)`` normalized, target = argmax, eqs. (3.7)-(3.9).
+
+    ``prior`` is the row ``T[L]`` of the transition matrix. If every product underflows
+    to zero the prior alone decides.
+    """
+    w = prior * np.exp(-theta)
+    total = float(w.sum())
+    if total <= 0.0:
+        w, total = prior.copy(), float(prior.sum())
+    p = w / total
+    k = int(p.argmax())
+    return Prediction(k, float(p[k]), p, theta)
+
+
+class SubgoalPredictor:
+    """Predicts the subgoal the operator is seeking, Algorithm 4.
+
+    Keeps the previous prediction: an action shorter than ``zero_tol`` carries no
+    direction, so the previous prediction (target, probability, theta) is returned again
+    (SPEC §2). Before any input, a zero action yields the prior ``T[L]`` with
+    ``theta = pi`` everywhere (no evidence of seeking any subgoal).
+
+    Args:
+        subgoals: ``(n, m)`` subgoal positions (copied; the attribute may be edited).
+        transition_matrix: ``(n, n)`` row-stochastic ``T`` (copied; may be replaced).
+        zero_tol: norm below which an action counts as no input.
+    """
+
+    def __init__(
+        self, subgoals: ArrayLike, transition_matrix: ArrayLike, *, zero_tol: float = ZERO_TOL
+    ) -> None:
+        self.subgoals = as_array("subgoals", subgoals, ndim=2).copy()
+        n = self.subgoals.shape[0]
+        self.transition_matrix = check_stochastic_matrix(
+            "transition_matrix", transition_matrix, n
+        ).copy()
+        self.zero_tol = float(zero_tol)
+        self._uniform = np.full(n, 1.0 / n)
+        self.previous: Prediction | None = None
+
+    @property
+    def n(self) -> int:
+        """Number of subgoals."""
+        return int(self.subgoals.shape[0])
+
+    def reset(self) -> None:
+        """Forget the previous prediction."""
+        self.previous = None
+
+    def predict(self, x: ArrayLike, action: ArrayLike, last: int | None) -> Prediction:
+        """Predict the target subgoal from position ``x``, ``action`` and last visited ``last``.
+
+        Args:
+            x: ``(m,)`` current position.
+            action: ``(m,)`` operator action.
+            last: index of the last visited subgoal, or ``None`` if none yet (uniform prior).
+
+        Returns:
+            The :class:`Prediction`.
+        """
+        m = self.subgoals.shape[1]
+        pos = as_array("x", x, shape=(m,))
+        a = as_array("action", action, shape=(m,))
+        if last is not None:
+            check_int("last", last, low=0, high=self.n - 1)
+        return self.predict_unchecked(pos, a, last)
+
+    def predict_unchecked(
+        self,
+        x: FloatArray,
+        action: FloatArray,
+        last: int | None,
+        a_cl: FloatArray | None = None,
+    ) -> Prediction:
+        """:meth:`predict` without argument validation, for callers that validated.
+
+        ``a_cl`` may pass the precomputed ``subgoals - x``.
+        """
+        has_input = math.sqrt(float(action @ action)) >= self.zero_tol
+        if not has_input and self.previous is not None:
+            return self.previous
+        if a_cl is None:
+            a_cl = self.subgoals - x
+        theta = angles_from(action, a_cl, self.zero_tol)
+        prior = self._uniform if last is None else self.transition_matrix[last]
+        pred = combine(theta, prior)
+        if has_input:
+            self.previous = pred
+        return pred

@@ -1,0 +1,77 @@
+"""Online learning of subgoal transition probabilities (eqs. 3.10-3.15)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .._checks import FloatArray, as_array, check_int, check_real, check_stochastic_matrix
+from .estm import uniform_transitions
+
+
+def transition_gain(theta: FloatArray, row: FloatArray, j: int) -> float:
+    """Update gain ``beta = exp(-theta_j) T_ij / sum_l exp(-theta_l) T_il``, eq. (3.14)."""
+    w = np.exp(-theta) * row
+    total = float(w.sum())
+    return float(w[j] / total) if total > 0.0 else 0.0
+
+
+def update_row(row: FloatArray, j: int, beta: float, big_q: float) -> FloatArray:
+    """One transition update cycle of a row, eqs. (3.13) and (3.15).
+
+    ``T_ij += beta (Q - T_ij)``; every other ``T_ik -= T_ik / sum_{l != j} T_il *
+    beta (Q - T_ij_old)``. If the other entries are all zero, a decrease of ``T_ij`` is
+    shared equally among them so that the row still sums to 1.
+    """
+    new = row.copy()
+    delta = beta * (big_q - row[j])
+    others = np.ones(row.size, dtype=bool)
+    others[j] = False
+    rest = float(row[others].sum())
+    if rest > 0.0:
+        new[others] = row[others] - row[others] / rest * delta
+    else:
+        new[others] = row[others] - delta / others.sum()
+    new[j] = row[j] + delta
+    return new
+
+
+class TransitionLearner:
+    """Learns ``T`` from observed, correctly predicted transitions (SPEC §2).
+
+    Args:
+        n: number of subgoals (>= 2).
+        Q: convergence limit, ``Q in (1/n, 1)`` (3.13).
+        initial: starting ``(n, n)`` stochastic matrix; default uniform ``1/n`` (3.10).
+    """
+
+    def __init__(self, n: int, Q: float, initial: ArrayLike | None = None) -> None:  # noqa: N803
+        self.n = check_int("n", n, low=2)
+        self.Q = check_real("Q", Q, low=1.0 / n, high=1.0, low_open=True, high_open=True)
+        if initial is None:
+            self.matrix = uniform_transitions(n)
+        else:
+            self.matrix = check_stochastic_matrix("initial", initial, n).copy()
+        self.n_updates = 0
+
+    def update(self, i: int, j: int, theta_first: ArrayLike) -> FloatArray:
+        """Record one completed transition cycle ``i -> j``, eqs. (3.13)-(3.15).
+
+        Args:
+            i: last visited subgoal when the cycle began.
+            j: subgoal visited at the end of the cycle.
+            theta_first: ``(n,)`` DADE angles of the first action of the cycle.
+
+        Returns:
+            A copy of the updated ``(n, n)`` matrix (``self.matrix`` is updated in place).
+        """
+        check_int("i", i, low=0, high=self.n - 1)
+        check_int("j", j, low=0, high=self.n - 1)
+        theta = as_array("theta_first", theta_first, shape=(self.n,))
+        if np.any(theta < 0) or np.any(theta > np.pi + 1e-12):
+            raise ValueError(f"theta_first: expected angles in [0, pi], got {theta}")
+        row = self.matrix[i]
+        beta = transition_gain(theta, row, j)
+        self.matrix[i] = update_row(row, j, beta, self.Q)
+        self.n_updates += 1
+        return self.matrix.copy()

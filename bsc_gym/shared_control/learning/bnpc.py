@@ -1,0 +1,203 @@
+"""BNPC/TO: CRP Gaussian mixture with temporal ordering (eqs. 2.10-2.13, Algorithm 3).
+
+Collapsed Gibbs sampling of the assignments ``z`` with the Chinese-restaurant-process
+prior (2.12) and the Gaussian predictive (2.13). The base distribution of cluster means
+is ``N(0, I)`` (data are normalized to [-1, 1]); observations scatter around their
+cluster mean with variance ``sigma**2`` per axis. The dissertation fixes ``sigma = 1``
+and uses the plug-in predictive ``N(x; n x̄ / (n + 1), I)`` for an existing cluster and
+``N(x; 0, I)`` for a new one; ``predictive="seed"`` generalises exactly that form to any
+``sigma`` (mean ``n x̄ / (n + sigma²)``, covariance ``sigma² I``, new cluster ``N(0, I)``)
+and reproduces it at ``sigma = 1``. ``predictive="conjugate"`` uses the exact
+Normal-Normal posterior predictive instead (covariance ``sigma² (1 + 1/(n + sigma²)) I``,
+new cluster ``N(0, (1 + sigma²) I)``). The conjugate form is the default: its larger
+variance for small clusters (the Occam factor) lets duplicate sub-clusters of one
+subgoal merge within tens of sweeps, where the plug-in form drifts toward a merge only
+slowly (1000 points in 7 groups: 7 clusters after 50 sweeps vs 9; see the tests).
+
+Choosing ``sigma``: two groups of points merge when their distance is below roughly
+``sigma * sqrt(2 ln(n * (2 pi sigma²)^(-m/2) / (alpha * 0.1)))`` — about ``5-6 sigma`` for
+4-D data, tens of points per cluster and ``alpha ~ 1``. The default ``sigma = 0.05``
+(normalized units) therefore keeps subgoals that are >= 0.3 apart (a tenth of a joint
+range and more) separate while absorbing the few-percent spread of the points a switch
+produces. ``sigma = 1`` (the dissertation's literal value) merges everything within
+about one normalized unit.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .._checks import as_array, check_choice, check_int, check_real
+from .model import SubgoalModel
+
+DEFAULT_SIGMA = 0.05
+
+
+def new_cluster_log_weight(
+    x: np.ndarray, alpha: float, sigma2: float, predictive: str = "seed"
+) -> np.ndarray:
+    """New-cluster log weight ``log alpha + log N(x; 0, v I)`` per row, eqs. (2.12)-(2.13).
+
+    ``v = 1`` (seed) or ``1 + sigma2`` (conjugate); the CRP denominator is dropped.
+    """
+    m = x.shape[-1]
+    v0 = 1.0 if predictive == "seed" else 1.0 + sigma2
+    sq = np.einsum("...j,...j->...", x, x)
+    return math.log(alpha) - 0.5 * sq / v0 - 0.5 * m * math.log(2 * math.pi * v0)
+
+
+def crp_log_weights(
+    x: np.ndarray,
+    counts: np.ndarray,
+    sums: np.ndarray,
+    log_new: float,
+    sigma2: float,
+    predictive: str = "seed",
+) -> np.ndarray:
+    """Unnormalized log assignment weights of point ``x``, eqs. (2.11)-(2.13).
+
+    Entry ``c`` (existing cluster with ``n_c`` members and member sum ``s_c``):
+    ``log n_c + log N(x; s_c / (n_c + sigma2), V_c I)`` with ``V_c = sigma2`` (seed) or
+    ``sigma2 (1 + 1 / (n_c + sigma2))`` (conjugate); the last entry is ``log_new``.
+    """
+    m = x.shape[0]
+    mu = sums / (counts + sigma2)[:, None]
+    diff = mu - x
+    d2 = (diff * diff).sum(axis=1)
+    if predictive == "seed":
+        log_p = np.log(counts) - (0.5 / sigma2) * d2 - 0.5 * m * math.log(2 * math.pi * sigma2)
+    else:
+        var = sigma2 + sigma2 / (counts + sigma2)
+        log_p = np.log(counts) - 0.5 * d2 / var - 0.5 * m * np.log(2 * math.pi * var)
+    return np.append(log_p, log_new)
+
+
+def bnpc_to(
+    points: ArrayLike,
+    times: ArrayLike,
+    *,
+    alpha: float,
+    iterations: int,
+    sigma: float = DEFAULT_SIGMA,
+    mode: Literal["sample", "map"] = "sample",
+    seed: int | np.random.Generator | None = None,
+    min_size: int = 1,
+    predictive: Literal["seed", "conjugate"] = "conjugate",
+) -> SubgoalModel:
+    """Cluster subgoal-distribution points and order the clusters in time, Algorithm 3.
+
+    Args:
+        points: ``(N, m)`` extracted points (normalized coordinates).
+        times: ``(N,)`` time stamp of each point.
+        alpha: CRP concentration ``alpha > 0`` (2.12); larger gives more clusters.
+        iterations: Gibbs sweeps over all points (>= 1).
+        sigma: observation standard deviation around a cluster mean (normalized units).
+        mode: ``"sample"`` draws each assignment (collapsed Gibbs); ``"map"`` takes the
+            argmax, as Algorithm 3 literally states (deterministic).
+        seed: seed or generator for ``mode="sample"``.
+        min_size: clusters with fewer members are dropped as noise; their points get
+            label ``-1``.
+        predictive: ``"conjugate"`` (default, the exact predictive of the model) or
+            ``"seed"`` (the dissertation's plug-in form; with ``sigma=1`` exactly 2.13).
+
+    Returns:
+        A :class:`SubgoalModel` whose subgoals are sorted by the earliest time stamp of
+        their members (2.10); ``meta`` records the parameters and, per sweep, the number of
+        clusters and of points that changed cluster.
+    """
+    x = as_array("points", points, ndim=2, min_len=1)
+    tau = as_array("times", times, shape=(x.shape[0],))
+    check_real("alpha", alpha, low=0.0, low_open=True)
+    check_int("iterations", iterations, low=1)
+    check_real("sigma", sigma, low=0.0, low_open=True)
+    check_choice("mode", mode, ("sample", "map"))
+    check_int("min_size", min_size, low=1)
+    check_choice("predictive", predictive, ("seed", "conjugate"))
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+
+    n_pts, m = x.shape
+    s2 = float(sigma) ** 2
+    log_new = new_cluster_log_weight(x, float(alpha), s2, predictive)
+    z = np.arange(n_pts)  # cluster slot of each point; slots 0..k-1 are the live clusters
+    counts = np.ones(n_pts)
+    sums = x.copy()
+    k = n_pts
+    n_clusters: list[int] = []
+    n_changed: list[int] = []
+    sample = mode == "sample"
+    for _ in range(int(iterations)):
+        changed = 0
+        for i in range(n_pts):
+            xi = x[i]
+            c = z[i]
+            counts[c] -= 1.0
+            sums[c] -= xi
+            if counts[c] == 0.0:  # cluster died: move the last live slot into its place
+                k -= 1
+                if c != k:
+                    counts[c] = counts[k]
+                    sums[c] = sums[k]
+                    z[z == k] = c
+                counts[k] = 0.0
+                sums[k] = 0.0
+                old = -1
+            else:
+                old = c
+            log_p = crp_log_weights(xi, counts[:k], sums[:k], log_new[i], s2, predictive)
+            if sample:
+                w = np.exp(log_p - log_p.max())
+                cum = np.cumsum(w)
+                j = int(np.searchsorted(cum, rng.random() * cum[-1], side="right"))
+                j = min(j, k)
+            else:
+                j = int(np.argmax(log_p))
+            opened = j == k
+            if opened:
+                k += 1
+            counts[j] += 1.0
+            sums[j] += xi
+            z[i] = j
+            if (old == -1 and not opened) or (old != -1 and j != old):
+                changed += 1
+        n_clusters.append(int(k))
+        n_changed.append(changed)
+
+    # Finalization: drop small clusters, order by earliest member time (2.10).
+    sizes = np.bincount(z, minlength=k)[:k]
+    keep = np.flatnonzero(sizes >= min_size)
+    if keep.size == 0:
+        raise ValueError(
+            f"min_size: every cluster has fewer than {min_size} members "
+            f"(largest has {int(sizes.max())})"
+        )
+    first = np.array([tau[z == c].min() for c in keep])
+    order = keep[np.argsort(first, kind="stable")]
+    relabel = np.full(k, -1, dtype=np.int64)
+    relabel[order] = np.arange(order.size)
+    labels = relabel[z]
+    means = np.empty((order.size, m))
+    covs = np.zeros((order.size, m, m))
+    for new, c in enumerate(order):
+        members = x[z == c]
+        means[new] = members.mean(axis=0)
+        if members.shape[0] > 1:
+            covs[new] = np.atleast_2d(np.cov(members, rowvar=False))
+    meta = {
+        "method": "bnpc_to",
+        "alpha": float(alpha),
+        "sigma": float(sigma),
+        "iterations": int(iterations),
+        "mode": mode,
+        "predictive": predictive,
+        "seed": seed if isinstance(seed, int) else None,
+        "min_size": int(min_size),
+        "n_points": int(n_pts),
+        "n_dropped_points": int(np.sum(labels < 0)),
+        "n_clusters_per_sweep": n_clusters,
+        "n_changed_per_sweep": n_changed,
+    }
+    return SubgoalModel(means, covs, sizes[order], labels, meta)

@@ -1,0 +1,107 @@
+"""Demonstration -> subgoal model: segmentation (OPbS or MCV) followed by BNPC/TO."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .._checks import FloatArray, as_array, check_choice, check_real
+from .bnpc import DEFAULT_SIGMA, bnpc_to
+from .demonstration import Demonstration
+from .mcv import mcv_segment
+from .model import SubgoalModel
+from .opbs import opbs_segment
+
+_BNPC_DEFAULTS: dict[str, Any] = {
+    "alpha": 1.0,
+    "iterations": 50,
+    "sigma": DEFAULT_SIGMA,
+    "mode": "sample",
+    "seed": 0,
+    "min_size": 1,
+    "predictive": "conjugate",
+}
+_MCV_DEFAULTS: dict[str, Any] = {"window": None, "window_s": 1.0, "gamma": 0.5, "stride": 1,
+                                 "anchor": "center"}
+_COMMON: dict[str, Any] = {"commands": "auto"}
+
+
+def normalize_commands(commands: ArrayLike) -> FloatArray:
+    """Scale each DOF by its largest magnitude so it spans at most [-1, 1].
+
+    Zero stays zero (a stop command); an all-zero DOF stays zero.
+    """
+    c = as_array("commands", commands, ndim=2, min_len=1)
+    peak = np.max(np.abs(c), axis=0)
+    return c / np.where(peak > 0, peak, 1.0)
+
+
+def learn_subgoals(demo: Demonstration, method: str = "mcv", **params: Any) -> SubgoalModel:
+    """Learn temporally ordered subgoals from a demonstration (SPEC §1).
+
+    Args:
+        demo: the demonstration; ``demo.q`` must already be normalized.
+        method: ``"mcv"`` (Algorithm 2) or ``"opbs"`` (Algorithm 1) for extraction.
+        **params: ``commands`` (``"auto"``: the recorded inputs if any, else normalized
+            joint velocities; or ``"inputs"`` / ``"velocities"``); for MCV ``window``
+            (samples; default ``window_s`` = 1.0 s of samples), ``gamma`` (0.5),
+            ``stride`` (1), ``anchor`` (``"center"``); for BNPC/TO ``alpha`` (1.0),
+            ``iterations`` (50), ``sigma`` (0.05), ``mode`` (``"sample"``), ``seed`` (0),
+            ``min_size`` (1), ``predictive`` (``"conjugate"``).
+
+    Returns:
+        The :class:`SubgoalModel`; ``meta`` adds the extraction method, its parameters and
+        the extracted sample indices.
+
+    Raises:
+        ValueError: for an unknown method or parameter, or invalid values.
+    """
+    if not isinstance(demo, Demonstration):
+        raise ValueError(f"demo: expected a Demonstration, got {type(demo).__name__}")
+    check_choice("method", method, ("mcv", "opbs"))
+    allowed = {**_COMMON, **_BNPC_DEFAULTS, **(_MCV_DEFAULTS if method == "mcv" else {})}
+    unknown = sorted(set(params) - set(allowed))
+    if unknown:
+        raise ValueError(
+            f"params: unknown parameter(s) {unknown} for method {method!r}; "
+            f"expected some of {sorted(allowed)}"
+        )
+    p = {**allowed, **params}
+    source = check_choice("commands", p["commands"], ("auto", "inputs", "velocities"))
+    if source == "inputs" and demo.u is None:
+        raise ValueError("commands: 'inputs' requested but the demonstration has no u")
+    if source == "velocities" or (source == "auto" and demo.u is None):
+        commands, used = normalize_commands(demo.velocities()), "velocities"
+    else:
+        commands, used = demo.u, "inputs"
+    assert commands is not None
+
+    if method == "mcv":
+        window = p["window"]
+        if window is None:
+            dt = float(np.median(np.diff(demo.t)))
+            window = max(2, int(round(check_real("window_s", p["window_s"], low=0.0,
+                                                 low_open=True) / dt)))
+        points, index = mcv_segment(
+            commands, demo.q, window, p["gamma"], p["stride"], anchor=p["anchor"]
+        )
+        extraction = {"window": int(window), "gamma": float(p["gamma"]),
+                      "stride": int(p["stride"]), "anchor": p["anchor"]}
+    else:
+        points, index = opbs_segment(commands, demo.q)
+        extraction = {}
+    if index.size == 0:
+        raise ValueError(
+            f"method: {method} extracted no points from the demonstration "
+            "(constant commands, or gamma too high)"
+        )
+    bnpc = {k: p[k] for k in _BNPC_DEFAULTS}
+    model = bnpc_to(points, demo.t[index], **bnpc)
+    meta = {
+        **model.meta,
+        "extraction": {"method": method, "commands": used, **extraction},
+        "extracted_index": index.tolist(),
+    }
+    return SubgoalModel(model.means, model.covariances, model.counts, model.labels, meta)
