@@ -52,7 +52,8 @@ def as_array(
     if shape is not None:
         for axis, (got, want) in enumerate(zip(arr.shape, shape, strict=True)):
             if want is not None and got != want:
-                expected = tuple("*" if s is None else s for s in shape)
+                expected = ", ".join("*" if s is None else str(s) for s in shape)
+                expected = f"({expected},)" if len(shape) == 1 else f"({expected})"
                 raise ValueError(
                     f"{name}: expected shape {expected}, got {arr.shape} (axis {axis})"
                 )
@@ -74,7 +75,7 @@ def as_vector(name: str, value: ArrayLike, size: int) -> FloatArray:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
         return as_array(name, value, shape=(size,))
-    if arr.shape != (size,) or not math.isfinite(arr.sum()):
+    if arr.shape != (size,) or not math.isfinite(float(np.abs(arr).max())):
         return as_array(name, value, shape=(size,))
     return arr
 
