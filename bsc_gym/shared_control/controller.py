@@ -61,7 +61,12 @@ class BSCConfig:
         hstf_kappa: HSTF sharpness, > 0.
         hstf_xi: HSTF slope, in (0, 1).
         aehr_min_edge: minimum AEHR edge (normalized units; our addition, see ``AEHR``).
-        swai_beta: SWAI skill weight [1/s]; about the normalized joint rate per unit input.
+        sa_reach_tol: "the robot is at the target" (``X = G`` in eq. 5.7) in bsc_sa mode:
+            normalized infinity-norm distance to ``lambda_k``. Smaller than the AEHR so
+            that there is room to adjust inside it.
+        swai_beta: SWAI skill weight [1/s]. ``rho = beta * integral of u_h`` (eq. 5.5)
+            equals the displacement the operator's input caused when ``beta`` is the
+            robot's normalized rate at full deflection; smaller values trust it less.
         low: lower bound of the action space.
         high: upper bound of the action space.
     """
@@ -83,7 +88,8 @@ class BSCConfig:
     hstf_kappa: float = 10.0
     hstf_xi: float = 0.5
     aehr_min_edge: float = 0.25
-    swai_beta: float = 0.5
+    sa_reach_tol: float = 0.03
+    swai_beta: float = 0.2
     low: float = -1.0
     high: float = 1.0
 
@@ -103,6 +109,7 @@ class BSCConfig:
         check_real("p_in", self.p_in, low=0.0, high=0.5, high_open=True)
         hstf(0.0, mu=self.hstf_mu, kappa=self.hstf_kappa, xi=self.hstf_xi)  # validates
         check_real("aehr_min_edge", self.aehr_min_edge, low=0.0)
+        check_real("sa_reach_tol", self.sa_reach_tol, low=0.0, low_open=True)
         check_real("swai_beta", self.swai_beta, low=0.0, low_open=True)
         check_real("low", self.low)
         check_real("high", self.high)
@@ -287,8 +294,9 @@ class BSCController:
             ``(u_b, diagnostics)``; ``u_b`` lies in ``[low, high]``. Diagnostics:
             ``target``, ``p_star``, ``probabilities``, ``theta``, ``authority`` (weight of
             the automatic input), ``u_auto``, ``last``, ``visited`` (index or ``None``),
-            ``in_aehr``, ``subgoals`` (read-only snapshot, replaced when one moves),
-            ``adjusted`` (index of the subgoal moved this step or ``None``).
+            ``in_aehr`` (this step's command was computed in AEHR mode), ``subgoals``
+            (read-only snapshot, replaced when one moves), ``adjusted`` (index of the
+            subgoal moved this step or ``None``).
         """
         self._require_reset()
         m = self.dim
@@ -308,7 +316,7 @@ class BSCController:
         if self._in_aehr:
             pred, xi = self._frozen  # type: ignore[misc]
             k = pred.target
-            reached = self._visit_score(k, a_cl[k]) <= 1.0
+            reached = float(np.max(np.abs(a_cl[k]))) <= cfg.sa_reach_tol
             assert self._aehr is not None
             if reached or not self._aehr.contains(x):
                 if np.any(self._swai.rho != 0.0):
@@ -327,7 +335,7 @@ class BSCController:
                 u_auto = cfg.kappa * np.tanh((0.5 * xi) * a_cl[k])
                 w = cfg.p_in
                 u_b = clip((1.0 - w) * u + w * u_auto, cfg.low, cfg.high)
-                return u_b, self._diagnostics(pred, w, u_auto, None, None)
+                return u_b, self._diagnostics(pred, w, u_auto, None, None, True)
 
         pred = self._predictor.predict_unchecked(x, u, self._last, a_cl)
         k = pred.target
@@ -342,7 +350,7 @@ class BSCController:
         scores = self._visit_scores(a_cl)
         score_last = float(scores[self._last])
         entered = False
-        if cfg.mode == "bsc_sa" and scores[k] > 1.0:
+        if cfg.mode == "bsc_sa" and float(np.max(np.abs(d_k))) > cfg.sa_reach_tol:
             box = AEHR.around(
                 lam[self._last], lam[k], mu=cfg.hstf_mu, kappa=cfg.hstf_kappa,
                 xi=cfg.hstf_xi, min_edge=cfg.aehr_min_edge,
@@ -354,16 +362,24 @@ class BSCController:
                 self._swai.reset()
         if not entered and visited is None:
             scores[self._last] = np.inf
+            if cfg.mode == "bsc_sa":  # the target's visit is the AEHR's business
+                scores[k] = np.inf
             j = int(np.argmin(scores))
             if scores[j] <= 1.0:
                 self._on_visit(j)
                 visited = j
         if visited is None:
             self._track_leg(score_last, has_input, pred)
-        return u_b, self._diagnostics(pred, w, u_auto, visited, adjusted)
+        return u_b, self._diagnostics(pred, w, u_auto, visited, adjusted, False)
 
     def _diagnostics(
-        self, pred: Any, w: float, u_auto: FloatArray, visited: int | None, adjusted: int | None
+        self,
+        pred: Any,
+        w: float,
+        u_auto: FloatArray,
+        visited: int | None,
+        adjusted: int | None,
+        in_aehr: bool,
     ) -> dict[str, Any]:
         return {
             "target": pred.target,
@@ -374,7 +390,7 @@ class BSCController:
             "u_auto": u_auto,
             "last": self._last,
             "visited": visited,
-            "in_aehr": self._in_aehr,
+            "in_aehr": in_aehr,
             "subgoals": self._snapshot,
             "adjusted": adjusted,
         }

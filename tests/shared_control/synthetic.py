@@ -38,7 +38,7 @@ def piecewise_demo(
     route = [waypoints[i % len(waypoints)] for i in range(cycles * len(waypoints) + 1)]
     q = [route[0].copy()]
     u = [np.zeros(m)]
-    for start, goal in zip(route[:-1], route[1:]):
+    for start, goal in zip(route[:-1], route[1:], strict=True):
         for _ in range(int(round(dwell_s / dt))):
             q.append(q[-1].copy())
             u.append(np.zeros(m))
