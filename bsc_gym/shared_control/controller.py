@@ -364,7 +364,7 @@ class BSCController:
             scores[self._last] = np.inf
             if cfg.mode == "bsc_sa":  # the target's visit is the AEHR's business
                 scores[k] = np.inf
-            j = int(np.argmin(scores))
+            j = int(scores.argmin())
             if scores[j] <= 1.0:
                 self._on_visit(j)
                 visited = j

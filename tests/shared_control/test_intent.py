@@ -216,3 +216,13 @@ def test_learner_validates():
         learner.update(0, 1, [0.0, 4.0, 0.0])
     with pytest.raises(ValueError, match=r"j: expected an integer in \[0, 2\]"):
         learner.update(0, 3, [0.0, 0.0, 0.0])
+
+
+def test_history_replays_every_matrix():
+    learner = TransitionLearner(3, 0.6)
+    snapshots = [learner.update(i, j, [0.5, 0.2, 1.0]) for i, j in [(0, 1), (1, 2), (0, 1)]]
+    assert learner.n_updates == 3
+    assert [(u.i, u.j) for u in learner.history] == [(0, 1), (1, 2), (0, 1)]
+    for got, want in zip(learner.replay(), snapshots, strict=True):
+        np.testing.assert_array_equal(got, want)
+    assert 0 < learner.history[0].beta <= 1

@@ -3,12 +3,13 @@
 from .dade import ZERO_TOL, angles_from, closed_loop_actions, dade_angles, dade_weights
 from .estm import estm, uniform_transitions
 from .predictor import Prediction, SubgoalPredictor, combine
-from .transitions import TransitionLearner, transition_gain, update_row
+from .transitions import TransitionLearner, TransitionUpdate, transition_gain, update_row
 
 __all__ = [
     "Prediction",
     "SubgoalPredictor",
     "TransitionLearner",
+    "TransitionUpdate",
     "ZERO_TOL",
     "angles_from",
     "closed_loop_actions",

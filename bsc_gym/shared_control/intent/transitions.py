@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -36,6 +38,18 @@ def update_row(row: FloatArray, j: int, beta: float, big_q: float) -> FloatArray
     return new
 
 
+class TransitionUpdate(NamedTuple):
+    """One completed transition cycle ``i -> j`` with gain ``beta`` (3.14).
+
+    ``row`` is row ``i`` after the update.
+    """
+
+    i: int
+    j: int
+    beta: float
+    row: FloatArray
+
+
 class TransitionLearner:
     """Learns ``T`` from observed, correctly predicted transitions (SPEC §2).
 
@@ -52,7 +66,22 @@ class TransitionLearner:
             self.matrix = uniform_transitions(n)
         else:
             self.matrix = check_stochastic_matrix("initial", initial, n).copy()
-        self.n_updates = 0
+        self.initial = self.matrix.copy()
+        self.history: list[TransitionUpdate] = []
+
+    @property
+    def n_updates(self) -> int:
+        """Number of completed transition cycles so far."""
+        return len(self.history)
+
+    def replay(self) -> list[FloatArray]:
+        """The full matrix after each update, rebuilt from :attr:`history`."""
+        t = self.initial.copy()
+        out = []
+        for upd in self.history:
+            t[upd.i] = upd.row
+            out.append(t.copy())
+        return out
 
     def update(self, i: int, j: int, theta_first: ArrayLike) -> FloatArray:
         """Record one completed transition cycle ``i -> j``, eqs. (3.13)-(3.15).
@@ -73,5 +102,5 @@ class TransitionLearner:
         row = self.matrix[i]
         beta = transition_gain(theta, row, j)
         self.matrix[i] = update_row(row, j, beta, self.Q)
-        self.n_updates += 1
+        self.history.append(TransitionUpdate(int(i), int(j), beta, self.matrix[i].copy()))
         return self.matrix.copy()
