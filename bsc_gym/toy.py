@@ -175,7 +175,7 @@ def run_toy(
             arrivals.append(step)
     m = x.size
     return ToyRun(
-        t=dt * np.arange(len(xs)),
+        t=dt * np.arange(len(xs), dtype=np.float64),
         x=np.array(xs),
         u_h=np.array(uh).reshape(-1, m),
         u_b=np.array(ub).reshape(-1, m),

@@ -124,6 +124,7 @@ def test_min_size_drops_noise_clusters():
         bnpc_to(pts, t, alpha=1.0, iterations=2, seed=0, min_size=100)
 
 
+@pytest.mark.slow
 def test_conjugate_predictive_mixes_faster_than_the_plug_in_form():
     # 1000 points in 7 well-separated groups, from all-singleton initialisation.
     rng = np.random.default_rng(0)

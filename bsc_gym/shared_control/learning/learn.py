@@ -72,11 +72,10 @@ def learn_subgoals(demo: Demonstration, method: str = "mcv", **params: Any) -> S
     source = check_choice("commands", p["commands"], ("auto", "inputs", "velocities"))
     if source == "inputs" and demo.u is None:
         raise ValueError("commands: 'inputs' requested but the demonstration has no u")
-    if source == "velocities" or (source == "auto" and demo.u is None):
-        commands, used = normalize_commands(demo.velocities()), "velocities"
-    else:
+    if demo.u is not None and source != "velocities":
         commands, used = demo.u, "inputs"
-    assert commands is not None
+    else:
+        commands, used = normalize_commands(demo.velocities()), "velocities"
 
     if method == "mcv":
         window = p["window"]
