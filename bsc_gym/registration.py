@@ -56,8 +56,15 @@ class EnvEntry:
             )
 
 
-#: Every id bsc_gym provides. Each task issue adds its sim id and its hardware ids here.
-ENV_TABLE: tuple[EnvEntry, ...] = ()
+#: Every id bsc_gym provides. Each task adds its sim id and its hardware ids here.
+ENV_TABLE: tuple[EnvEntry, ...] = (
+    EnvEntry(
+        "bsc/ExcavatorTrenchLoad-v0",
+        "bsc_gym.envs.excavator.excavator_v0:ExcavatorTrenchLoadEnv",
+        max_episode_steps=12_000,
+        description="1/12 hydraulic excavator digs a trench and loads a truck (MuJoCo)",
+    ),
+)
 
 
 def register_envs(table: Iterable[EnvEntry] = ENV_TABLE) -> list[str]:

@@ -1,0 +1,96 @@
+"""Hydraulic axis model: joystick -> valve -> cylinder velocity with lag and force limit.
+
+Per axis (swing, boom, stick, bucket):
+1. valve: a dead band ``|u| < deadband`` gives no flow; beyond it flow rises linearly to
+   saturation at full deflection (``u`` is clipped to [-1, 1]);
+2. spool and line dynamics: the commanded joint velocity follows the valve with a
+   first-order lag ``tau_s`` (exact discretisation over a control period);
+3. cylinder: MuJoCo ``intvelocity`` servo on the integrated target (stiff, so gravity
+   cannot make the arm sag at zero command) plus a velocity feed-forward (so that its
+   damping ``kv`` does not eat the torque budget at speed); the total joint torque is
+   limited to ``torque_nm`` (the relief valve), so an overload stalls the joint.
+
+Values for a 1/12 model of a 20 t machine (FACTS.md): Froude-scaled joint rates
+(swing 4.1, boom 1.4, stick 2.1, bucket 2.9 rad/s) divided by 2.5-4 for a hobby-scale
+hydraulic rig, torque limits from lambda^4 scaling (swing 3.6, boom 20-23, stick 18-21,
+bucket 10 N m), servo stiffness that holds the loaded arm within a few mrad, damping
+near critical for each link's inertia.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...shared_control._checks import FloatArray, as_array, check_real
+
+
+@dataclass(frozen=True)
+class AxisConfig:
+    """One hydraulic axis (units in the names)."""
+
+    max_rate_rad_s: float
+    torque_nm: float
+    kp_nm_rad: float
+    kv_nms_rad: float
+    deadband: float = 0.08
+    tau_s: float = 0.15
+
+    def __post_init__(self) -> None:
+        check_real("max_rate_rad_s", self.max_rate_rad_s, low=0.0, low_open=True)
+        check_real("torque_nm", self.torque_nm, low=0.0, low_open=True)
+        check_real("kp_nm_rad", self.kp_nm_rad, low=0.0, low_open=True)
+        check_real("kv_nms_rad", self.kv_nms_rad, low=0.0)
+        check_real("deadband", self.deadband, low=0.0, high=1.0, high_open=True)
+        check_real("tau_s", self.tau_s, low=0.0)
+
+
+#: Swing, boom, stick, bucket.
+DEFAULT_AXES: tuple[AxisConfig, ...] = (
+    AxisConfig(max_rate_rad_s=1.0, torque_nm=3.6, kp_nm_rad=300.0, kv_nms_rad=20.0),
+    AxisConfig(max_rate_rad_s=0.5, torque_nm=22.0, kp_nm_rad=5000.0, kv_nms_rad=60.0),
+    AxisConfig(max_rate_rad_s=0.7, torque_nm=20.0, kp_nm_rad=2500.0, kv_nms_rad=25.0),
+    AxisConfig(max_rate_rad_s=1.0, torque_nm=10.0, kp_nm_rad=600.0, kv_nms_rad=3.0),
+)
+
+
+def valve(u: FloatArray, deadband: FloatArray) -> FloatArray:
+    """Valve opening in [-1, 1] from joystick deflection ``u`` (dead band, saturation)."""
+    mag = np.clip((np.abs(u) - deadband) / (1.0 - deadband), 0.0, 1.0)
+    return np.sign(u) * mag
+
+
+class Hydraulics:
+    """Valves and spool lag of all axes; the servo half lives in the MuJoCo model.
+
+    Args:
+        axes: one :class:`AxisConfig` per axis.
+        dt: control period [s].
+    """
+
+    def __init__(self, axes: tuple[AxisConfig, ...], dt: float) -> None:
+        self.axes = axes
+        self.dt = check_real("dt", dt, low=0.0, low_open=True)
+        self.max_rate = np.array([a.max_rate_rad_s for a in axes])
+        self.torque = np.array([a.torque_nm for a in axes])
+        self.kp = np.array([a.kp_nm_rad for a in axes])
+        self.kv = np.array([a.kv_nms_rad for a in axes])
+        self.deadband = np.array([a.deadband for a in axes])
+        self.alpha = np.array(
+            [1.0 - math.exp(-dt / a.tau_s) if a.tau_s > 0 else 1.0 for a in axes])
+        # the servo target may run ahead of the joint by at most this (anti-windup) [rad]
+        self.windup = 1.5 * self.torque / self.kp
+        self.rate = np.zeros(len(axes))
+
+    def reset(self) -> None:
+        """Valves closed, spools at rest."""
+        self.rate = np.zeros(len(self.axes))
+
+    def command(self, u: FloatArray) -> FloatArray:
+        """Advance the spool lag one control period; return joint rate commands [rad/s]."""
+        u = as_array("u", u, shape=(len(self.axes),))
+        target = self.max_rate * valve(np.clip(u, -1.0, 1.0), self.deadband)
+        self.rate = self.rate + self.alpha * (target - self.rate)
+        return self.rate

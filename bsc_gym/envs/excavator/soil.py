@@ -1,0 +1,375 @@
+"""Soil model of the trench container: a heightmap that a bucket cuts, fills and relaxes.
+
+Pure numpy, independent of MuJoCo, so that it can be tested alone. Heights live on the
+vertices of MuJoCo's hfield (row 0 at -y, column 0 at -x); each vertex stands for a
+cell of ``dx * dy``. Mass is bulk volume times ``density_kg_m3`` everywhere (soil,
+bucket, truck, lost), so conservation is exact up to rounding.
+
+Parameters (SoilConfig defaults: dry sand, as in the dissertation's rig):
+- bulk density 1600 kg/m³ (dry sand 1500-1700, FACTS.md);
+- internal friction angle 33°, soil-tool friction 22° (dry sand 30-35° / 20-25°);
+- cohesion 0 Pa, adhesion 0 Pa (dry sand; a cohesive soil of 1-5 kPa is a config
+  away and is what stalls a 1/12 machine, FACTS.md);
+- angle of repose 34° (dry sand 30-35°);
+- bucket: width 0.095 m, heaped capacity 0.6 L (1/12 of a 1.0-1.2 m³ bucket: 0.58-0.69 L);
+- retention: full up to 100° between the bucket's mouth normal and the vertical, empty
+  at 150°, pouring at most 1.5 L/s.
+
+Digging resistance is the Fundamental Earthmoving Equation in the Reece/McKyes form,
+``F = w (gamma d² N_gamma + c d N_c + q d N_q + c_a d N_a)`` with the N factors of a wide
+blade at rake angle ``beta`` and failure-plane angle ``rho`` (McKyes 1985, Soil Cutting
+and Tillage, ch. 4), ``rho`` chosen to minimise each factor.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...shared_control._checks import FloatArray, check_int, check_real
+
+G = 9.81  # [m/s²]
+
+
+@dataclass(frozen=True)
+class SoilConfig:
+    """Soil and bucket parameters (units in the names)."""
+
+    density_kg_m3: float = 1600.0
+    friction_angle_deg: float = 33.0
+    tool_friction_angle_deg: float = 22.0
+    cohesion_pa: float = 0.0
+    adhesion_pa: float = 0.0
+    surcharge_pa: float = 0.0
+    repose_angle_deg: float = 34.0
+    bucket_width_m: float = 0.095
+    bucket_capacity_m3: float = 0.6e-3
+    retention_angle_deg: float = 100.0
+    empty_angle_deg: float = 150.0
+    pour_rate_m3_s: float = 1.5e-3
+    relax_passes: int = 2
+
+    def __post_init__(self) -> None:
+        check_real("density_kg_m3", self.density_kg_m3, low=0.0, low_open=True)
+        check_real("friction_angle_deg", self.friction_angle_deg, low=0.0, high=60.0)
+        check_real("tool_friction_angle_deg", self.tool_friction_angle_deg, low=0.0, high=60.0)
+        check_real("cohesion_pa", self.cohesion_pa, low=0.0)
+        check_real("adhesion_pa", self.adhesion_pa, low=0.0)
+        check_real("surcharge_pa", self.surcharge_pa, low=0.0)
+        check_real("repose_angle_deg", self.repose_angle_deg, low=5.0, high=80.0)
+        check_real("bucket_width_m", self.bucket_width_m, low=0.0, low_open=True)
+        check_real("bucket_capacity_m3", self.bucket_capacity_m3, low=0.0, low_open=True)
+        check_real("retention_angle_deg", self.retention_angle_deg, low=0.0, high=180.0)
+        check_real("empty_angle_deg", self.empty_angle_deg, low=self.retention_angle_deg,
+                   high=180.0, low_open=True)
+        check_real("pour_rate_m3_s", self.pour_rate_m3_s, low=0.0, low_open=True)
+        check_int("relax_passes", self.relax_passes, low=0)
+
+    @property
+    def capacity_kg(self) -> float:
+        """Heaped bucket capacity [kg]."""
+        return self.bucket_capacity_m3 * self.density_kg_m3
+
+
+# ------------------------------------------------------------------ earthmoving equation
+
+
+def mckyes_factors(rake: float, rho: FloatArray, phi: float, delta: float) -> tuple[
+    FloatArray, FloatArray, FloatArray, FloatArray
+]:
+    """N_gamma, N_c, N_q, N_a of a wide blade (McKyes 1985) for failure angles ``rho``.
+
+    Angles in radians; entries where the mechanism is not admissible are ``inf``.
+    """
+    den = math.cos(rake + delta) + math.sin(rake + delta) / np.tan(rho + phi)
+    cot_b, cot_r = 1.0 / math.tan(rake), 1.0 / np.tan(rho)
+    ok = den > 1e-9
+    with np.errstate(divide="ignore", invalid="ignore"):
+        n_gamma = np.where(ok, (cot_b + cot_r) / (2.0 * den), np.inf)
+        n_c = np.where(ok, (1.0 + cot_r / np.tan(rho + phi)) / den, np.inf)
+        n_q = np.where(ok, (cot_b + cot_r) / den, np.inf)
+        n_a = np.where(ok, (1.0 - cot_b / np.tan(rho + phi)) / den, np.inf)
+    return n_gamma, n_c, n_q, n_a
+
+
+class EarthmovingEquation:
+    """Fundamental Earthmoving Equation with factors tabulated over the rake angle.
+
+    The rake angle is clipped to [15°, 110°]; beyond it the wide-blade mechanism does not
+    describe a bucket (a bucket pushed backwards, or one lying flat).
+    """
+
+    RAKE_MIN = math.radians(15.0)
+    RAKE_MAX = math.radians(110.0)
+
+    def __init__(self, config: SoilConfig) -> None:
+        self.config = config
+        phi = math.radians(config.friction_angle_deg)
+        delta = math.radians(config.tool_friction_angle_deg)
+        self.rakes = np.radians(np.arange(15.0, 110.5, 0.5))
+        rho = np.radians(np.arange(1.0, 89.5, 0.25))
+        table = np.empty((self.rakes.size, 4))
+        for i, rake in enumerate(self.rakes):
+            factors = mckyes_factors(float(rake), rho, phi, delta)
+            positive = [np.where(f > 0, f, np.inf) for f in factors]
+            table[i] = [float(np.min(f)) if np.isfinite(np.min(f)) else 0.0 for f in positive]
+        table[:, 3] = np.where(np.isfinite(table[:, 3]), table[:, 3], 0.0)
+        self.table = table
+        self.gamma = config.density_kg_m3 * G  # unit weight [N/m³]
+
+    def factors(self, rake: float) -> FloatArray:
+        """Interpolated ``(N_gamma, N_c, N_q, N_a)`` at ``rake`` [rad]."""
+        r = min(max(rake, self.RAKE_MIN), self.RAKE_MAX)
+        return np.array([np.interp(r, self.rakes, self.table[:, k]) for k in range(4)])
+
+    def force(self, depth_m: float, rake: float, width_m: float | None = None) -> float:
+        """Cutting resistance [N] at cut depth ``depth_m`` and rake angle ``rake`` [rad]."""
+        if depth_m <= 0.0:
+            return 0.0
+        cfg = self.config
+        w = cfg.bucket_width_m if width_m is None else width_m
+        n_g, n_c, n_q, n_a = self.factors(rake)
+        d = depth_m
+        return w * (self.gamma * d * d * n_g + cfg.cohesion_pa * d * n_c
+                    + cfg.surcharge_pa * d * n_q + cfg.adhesion_pa * d * n_a)
+
+
+# ------------------------------------------------------------------ the heightmap
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """Geometry of the soil grid.
+
+    Attributes:
+        x0_m: x of column 0 (the -x edge).
+        y0_m: y of row 0 (the -y edge).
+        dx_m: column spacing.
+        dy_m: row spacing.
+        nx: columns.
+        ny: rows.
+        floor_z_m: container floor height; soil never goes below it.
+        top_z_m: highest height the hfield can draw (``floor + size[2]``).
+    """
+
+    x0_m: float
+    y0_m: float
+    dx_m: float
+    dy_m: float
+    nx: int
+    ny: int
+    floor_z_m: float
+    top_z_m: float
+
+    @property
+    def cell_area_m2(self) -> float:
+        """Area that one vertex stands for."""
+        return self.dx_m * self.dy_m
+
+    def contains_xy(self, x: float, y: float) -> bool:
+        """Whether ``(x, y)`` lies over the grid."""
+        return (self.x0_m - 0.5 * self.dx_m <= x <= self.x0_m + (self.nx - 0.5) * self.dx_m
+                and self.y0_m - 0.5 * self.dy_m <= y <= self.y0_m + (self.ny - 0.5) * self.dy_m)
+
+
+class SoilGrid:
+    """Heights ``(ny, nx)`` [m] of the soil surface over the trench container.
+
+    Args:
+        spec: grid geometry.
+        config: soil parameters.
+        heights: initial heights; default flat at ``top`` of a full container (z = 0).
+    """
+
+    def __init__(self, spec: GridSpec, config: SoilConfig,
+                 heights: np.ndarray | None = None) -> None:
+        self.spec = spec
+        self.config = config
+        if heights is None:
+            heights = np.zeros((spec.ny, spec.nx))
+        heights = np.array(heights, dtype=np.float64)
+        if heights.shape != (spec.ny, spec.nx):
+            raise ValueError(
+                f"heights: expected shape ({spec.ny}, {spec.nx}), got {heights.shape}")
+        if not np.all(np.isfinite(heights)) or np.any(heights < spec.floor_z_m - 1e-12):
+            raise ValueError("heights: expected finite heights at or above the container floor")
+        self.h = heights
+        self.x = spec.x0_m + spec.dx_m * np.arange(spec.nx)
+        self.y = spec.y0_m + spec.dy_m * np.arange(spec.ny)
+        self.max_step_x = spec.dx_m * math.tan(math.radians(config.repose_angle_deg))
+        self.max_step_y = spec.dy_m * math.tan(math.radians(config.repose_angle_deg))
+        self.dirty: tuple[int, int, int, int] | None = None  # (r0, r1, c0, c1), exclusive
+        self.version = 0  # bumped whenever heights change (render re-upload)
+
+    # -------------------------------------------------------------- bookkeeping
+    def volume_m3(self) -> float:
+        """Soil volume above the floor."""
+        return float((self.h - self.spec.floor_z_m).sum() * self.spec.cell_area_m2)
+
+    def mass_kg(self) -> float:
+        """Soil mass in the container."""
+        return self.volume_m3() * self.config.density_kg_m3
+
+    def _window(self, xs: FloatArray, ys: FloatArray, margin: int = 1) -> tuple[int, int,
+                                                                                   int, int]:
+        """Row/column bounds (exclusive) of the cells around points ``xs, ys``."""
+        s = self.spec
+        c0 = int(math.floor((float(xs.min()) - s.x0_m) / s.dx_m)) - margin
+        c1 = int(math.ceil((float(xs.max()) - s.x0_m) / s.dx_m)) + margin + 1
+        r0 = int(math.floor((float(ys.min()) - s.y0_m) / s.dy_m)) - margin
+        r1 = int(math.ceil((float(ys.max()) - s.y0_m) / s.dy_m)) + margin + 1
+        return max(r0, 0), min(r1, s.ny), max(c0, 0), min(c1, s.nx)
+
+    def _mark(self, r0: int, r1: int, c0: int, c1: int) -> None:
+        """Add a region (clipped to the grid) to the dirty region; heights changed."""
+        s = self.spec
+        r0, r1, c0, c1 = max(r0, 0), min(r1, s.ny), max(c0, 0), min(c1, s.nx)
+        if r0 >= r1 or c0 >= c1:
+            return
+        if self.dirty is None:
+            self.dirty = (r0, r1, c0, c1)
+        else:
+            d = self.dirty
+            self.dirty = (min(d[0], r0), max(d[1], r1), min(d[2], c0), max(d[3], c1))
+        self.version += 1
+
+    # -------------------------------------------------------------- cutting
+    def edge_cells(
+        self, center0: FloatArray, center1: FloatArray, lateral: FloatArray
+    ) -> tuple[tuple[int, int, int, int], np.ndarray, FloatArray]:
+        """Cells swept by a cutting edge moving from ``center0`` to ``center1``.
+
+        The edge is a segment of ``bucket_width_m`` along the unit ``lateral`` (xy),
+        centred at the given 3-D points. Returns the window bounds, a boolean mask of the
+        swept cells in it and the edge height [m] above each cell (interpolated along the
+        motion).
+        """
+        s = self.spec
+        half_w = 0.5 * self.config.bucket_width_m
+        half_cell = 0.5 * max(s.dx_m, s.dy_m)
+        ends = np.array([center0[:2] + half_w * lateral, center0[:2] - half_w * lateral,
+                         center1[:2] + half_w * lateral, center1[:2] - half_w * lateral])
+        r0, r1, c0, c1 = self._window(ends[:, 0], ends[:, 1])
+        if r0 >= r1 or c0 >= c1:
+            return (r0, r1, c0, c1), np.zeros((0, 0), dtype=bool), np.zeros((0, 0))
+        px = self.x[c0:c1][None, :] - center0[0]
+        py = self.y[r0:r1][:, None] - center0[1]
+        move = center1[:2] - center0[:2]
+        length2 = float(move @ move)
+        lat = px * lateral[0] + py * lateral[1]
+        perp_dir = np.array([-lateral[1], lateral[0]])
+        if length2 > 1e-12:
+            along = (px * move[0] + py * move[1]) / length2
+            pad = half_cell / math.sqrt(length2)
+            frac = np.clip(along, 0.0, 1.0)
+            lat = lat - frac * float(move @ lateral)
+            # the edge is perpendicular-ish to the motion; use the footprint of the path
+            inside = (along >= -pad) & (along <= 1.0 + pad) & (np.abs(lat) <= half_w)
+        else:
+            frac = np.zeros_like(px)
+            perp = px * perp_dir[0] + py * perp_dir[1]
+            inside = (np.abs(lat) <= half_w) & (np.abs(perp) <= half_cell)
+        z = center0[2] + frac * (center1[2] - center0[2])
+        return (r0, r1, c0, c1), inside, z
+
+    def depth_at(self, center: FloatArray, lateral: FloatArray) -> float:
+        """Mean soil depth above the edge [m] over the cells under it (0 if none)."""
+        (r0, r1, c0, c1), inside, z = self.edge_cells(center, center, lateral)
+        if not inside.any():
+            return 0.0
+        depth = np.maximum(self.h[r0:r1, c0:c1] - z, 0.0)[inside]
+        return float(depth.mean())
+
+    def cut(self, center0: FloatArray, center1: FloatArray, lateral: FloatArray,
+            room_m3: float) -> float:
+        """Lower the swept cells to the edge height, at most ``room_m3`` of soil.
+
+        Returns the removed volume [m³] (it goes into the bucket).
+        """
+        if room_m3 <= 0.0:
+            return 0.0
+        (r0, r1, c0, c1), inside, z = self.edge_cells(center0, center1, lateral)
+        if not inside.any():
+            return 0.0
+        block = self.h[r0:r1, c0:c1]
+        dh = np.where(inside, np.maximum(block - np.maximum(z, self.spec.floor_z_m), 0.0), 0.0)
+        vol = float(dh.sum()) * self.spec.cell_area_m2
+        if vol <= 0.0:
+            return 0.0
+        if vol > room_m3:
+            dh *= room_m3 / vol
+            vol = room_m3
+        block -= dh
+        self._mark(r0, r1, c0, c1)
+        return vol
+
+    # -------------------------------------------------------------- deposit and relax
+    def deposit(self, x: float, y: float, volume_m3: float) -> float:
+        """Drop ``volume_m3`` around ``(x, y)`` (3 x 3 cells); returns what landed."""
+        if volume_m3 <= 0.0 or not self.spec.contains_xy(x, y):
+            return 0.0
+        s = self.spec
+        c = int(round((x - s.x0_m) / s.dx_m))
+        r = int(round((y - s.y0_m) / s.dy_m))
+        r0, r1 = max(r - 1, 0), min(r + 2, s.ny)
+        c0, c1 = max(c - 1, 0), min(c + 2, s.nx)
+        block = self.h[r0:r1, c0:c1]
+        weights = np.ones(block.shape)
+        weights /= weights.sum()
+        block += weights * (volume_m3 / s.cell_area_m2)
+        self._mark(r0, r1, c0, c1)
+        return volume_m3
+
+    def relax(self, extra: tuple[int, int, int, int] | None = None) -> None:
+        """Angle-of-repose relaxation over the dirty region (and ``extra``).
+
+        Each pass moves a quarter of every neighbour pair's excess height difference
+        (beyond ``cell * tan(repose)``) downhill: mass-conserving and free of overshoot.
+        Cells whose height changed mark their neighbourhood dirty for the next call, so an
+        avalanche spreads over later steps while each call touches only a window near
+        the bucket, whatever the grid size.
+        """
+        region = self.dirty
+        if extra is not None and extra[0] < extra[1] and extra[2] < extra[3]:
+            region = extra if region is None else (
+                min(region[0], extra[0]), max(region[1], extra[1]),
+                min(region[2], extra[2]), max(region[3], extra[3]))
+        self.dirty = None
+        if region is None or self.config.relax_passes == 0:
+            return
+        s = self.spec
+        r0, r1 = max(region[0] - 1, 0), min(region[1] + 1, s.ny)
+        c0, c1 = max(region[2] - 1, 0), min(region[3] + 1, s.nx)
+        w = self.h[r0:r1, c0:c1]
+        moved = np.zeros(w.shape, dtype=bool)
+        for _ in range(self.config.relax_passes):
+            flux = np.zeros_like(w)
+            if w.shape[1] > 1:
+                d = w[:, 1:] - w[:, :-1]
+                ex = 0.25 * np.sign(d) * np.maximum(np.abs(d) - self.max_step_x, 0.0)
+                flux[:, :-1] += ex
+                flux[:, 1:] -= ex
+            if w.shape[0] > 1:
+                d = w[1:, :] - w[:-1, :]
+                ey = 0.25 * np.sign(d) * np.maximum(np.abs(d) - self.max_step_y, 0.0)
+                flux[:-1, :] += ey
+                flux[1:, :] -= ey
+            active = np.abs(flux) > 1e-12
+            if not active.any():
+                break
+            w += flux
+            moved |= active
+        if moved.any():
+            rows = np.flatnonzero(moved.any(axis=1))
+            cols = np.flatnonzero(moved.any(axis=0))
+            self._mark(r0 + int(rows[0]) - 1, r0 + int(rows[-1]) + 2,
+                       c0 + int(cols[0]) - 1, c0 + int(cols[-1]) + 2)
+
+    def profile(self, n: int, y_half_width_m: float) -> FloatArray:
+        """Mean soil height in ``n`` bins along x over the central strip ``|y| <= hw``."""
+        rows = np.abs(self.y - float(self.y.mean())) <= y_half_width_m
+        strip = self.h[rows].mean(axis=0)
+        edges = np.linspace(0, self.spec.nx, n + 1).astype(int)
+        return np.array([strip[a:b].mean() for a, b in zip(edges[:-1], edges[1:], strict=True)])

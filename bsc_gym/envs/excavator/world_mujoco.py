@@ -1,0 +1,361 @@
+"""The simulated excavator world: MuJoCo arm + hydraulics + numpy soil.
+
+Implements the :class:`~bsc_gym.envs.core.World` contract: ``reset(seed)``,
+``apply(command)`` (one control period) and ``close()``. The ROS hardware backend will
+implement the same contract with the rig's sensors.
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from ...shared_control._checks import FloatArray, check_int, check_real
+from ..core import DofSet, DofSpec, State
+from ..rendering import OffscreenRenderer
+from .hydraulics import DEFAULT_AXES, AxisConfig, Hydraulics
+from .soil import EarthmovingEquation, GridSpec, SoilConfig, SoilGrid
+
+ASSET = pathlib.Path(__file__).parent / "assets" / "excavator.xml"
+JOINTS = ("swing", "boom", "stick", "bucket")
+#: Start pose [rad]: bucket above the trench, tip down.
+READY_Q = (0.0, 0.50, -1.46, -0.60)
+#: The edge cuts only when it moved at least this far in a control period and with its
+#: mouth or its lip leading: a resting or retreating bucket takes no soil in.
+MIN_CUT_STEP_M = 5e-4
+
+
+@dataclass(frozen=True)
+class ExcavatorConfig:
+    """Parameters of the simulated excavator world.
+
+    Attributes:
+        control_hz: control rate; physics runs at the model's 500 Hz in between.
+        axes: hydraulic axes (swing, boom, stick, bucket).
+        soil: soil and bucket parameters.
+        soil_damping_ns_m: slope of the force-limited soil dampers at the cutting edge
+            [N s/m]; their force range is the earthmoving-equation force.
+        grid_shape: ``(rows, cols)`` of the soil heightmap (rows along y).
+        surface_z_m: initial soil surface height (the ground is at 0).
+        init_q: start pose [rad].
+        init_noise_rad: uniform noise on the start pose, drawn from the reset seed.
+    """
+
+    control_hz: float = 20.0
+    axes: tuple[AxisConfig, ...] = DEFAULT_AXES
+    soil: SoilConfig = field(default_factory=SoilConfig)
+    soil_damping_ns_m: float = 400.0
+    grid_shape: tuple[int, int] = (48, 64)
+    surface_z_m: float = 0.0
+    init_q: tuple[float, float, float, float] = READY_Q
+    init_noise_rad: float = 0.02
+
+    def __post_init__(self) -> None:
+        check_real("control_hz", self.control_hz, low=1.0, high=500.0)
+        if len(self.axes) != 4:
+            raise ValueError(f"axes: expected 4 axis configs, got {len(self.axes)}")
+        check_real("soil_damping_ns_m", self.soil_damping_ns_m, low=0.0, low_open=True)
+        check_int("grid rows", self.grid_shape[0], low=4)
+        check_int("grid cols", self.grid_shape[1], low=4)
+        check_real("surface_z_m", self.surface_z_m, low=-0.15, high=0.05)
+        if len(self.init_q) != 4:
+            raise ValueError(f"init_q: expected 4 joint angles, got {self.init_q}")
+        check_real("init_noise_rad", self.init_noise_rad, low=0.0, high=0.2)
+
+
+class ExcavatorWorld:
+    """MuJoCo excavator with hydraulic axes and a cut/fill/spill soil model.
+
+    Attributes:
+        model: the ``mujoco.MjModel``.
+        data: the ``mujoco.MjData``.
+        frame_skip: physics steps per control period.
+        dt: control period [s].
+        dofs: joint limits and rates (the normalization of ``q``).
+        soil: the :class:`SoilGrid` (after ``reset``).
+    """
+
+    def __init__(self, config: ExcavatorConfig | None = None) -> None:
+        self.config = cfg = config if config is not None else ExcavatorConfig()
+        spec = mujoco.MjSpec.from_file(str(ASSET))
+        spec.hfields[0].nrow, spec.hfields[0].ncol = cfg.grid_shape
+        self.model = model = spec.compile()
+        self.data = mujoco.MjData(model)
+        self.frame_skip = max(1, int(round(1.0 / (cfg.control_hz * model.opt.timestep))))
+        self.dt = self.frame_skip * model.opt.timestep
+        self.hydraulics = Hydraulics(cfg.axes, self.dt)
+        self.fee = EarthmovingEquation(cfg.soil)
+
+        self._qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in JOINTS])
+        self._vadr = np.array([model.jnt_dofadr[model.joint(j).id] for j in JOINTS])
+        self._servo = np.array([model.actuator(j).id for j in JOINTS])
+        self._ff = np.array([model.actuator(f"ff_{j}").id for j in JOINTS])
+        self._soil_act = np.array([model.actuator(f"soil_{a}").id for a in "xyz"])
+        ranges = np.array([model.jnt_range[model.joint(j).id] for j in JOINTS])
+        self.dofs = DofSet([DofSpec(j, float(lo), float(hi), a.max_rate_rad_s)
+                            for j, (lo, hi), a in zip(JOINTS, ranges, cfg.axes, strict=True)])
+        h = self.hydraulics
+        model.actuator_gainprm[self._servo, 0] = h.kp
+        model.actuator_biasprm[self._servo, 1] = -h.kp
+        model.actuator_biasprm[self._servo, 2] = -h.kv
+        model.actuator_ctrlrange[self._servo] = np.stack([-h.max_rate, h.max_rate], axis=1)
+        model.actuator_biasprm[self._soil_act, 2] = -cfg.soil_damping_ns_m
+
+        self._tip = model.site("tip").id
+        self._bucket = model.body("bucket").id
+        self._payload = model.body("payload").id
+        self._hfield = model.hfield("soil").id
+        geom = model.geom("soil")
+        pos, size = geom.pos, model.hfield_size[self._hfield]
+        rows, cols = cfg.grid_shape
+        self.grid = GridSpec(
+            x0_m=float(pos[0] - size[0]), y0_m=float(pos[1] - size[1]),
+            dx_m=float(2 * size[0] / (cols - 1)), dy_m=float(2 * size[1] / (rows - 1)),
+            nx=cols, ny=rows, floor_z_m=float(pos[2]), top_z_m=float(pos[2] + size[2]),
+        )
+        floor, wall = model.geom("truck_floor"), model.geom("truck_wall_e")
+        inner = floor.size[:2] - 2 * wall.size[0]
+        self.truck_box = (float(floor.pos[0] - inner[0]), float(floor.pos[0] + inner[0]),
+                          float(floor.pos[1] - inner[1]), float(floor.pos[1] + inner[1]))
+        self._truck_area = float(4 * inner[0] * inner[1])
+        self._truck_geom = model.geom("truck_load").id
+        self._payload_geom = model.geom("payload").id
+        self._renderer: OffscreenRenderer | None = None
+        self._uploaded = -1
+        self.soil: SoilGrid | None = None
+
+    # ------------------------------------------------------------------ state
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> State:
+        """Start pose (with seeded noise), closed valves, fresh or restored soil.
+
+        ``options["soil"]`` restores a state from :meth:`soil_state`.
+        """
+        cfg = self.config
+        rng = np.random.default_rng(seed)
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        q0 = np.array(cfg.init_q) + rng.uniform(-1, 1, 4) * cfg.init_noise_rad
+        q0 = np.clip(q0, self.dofs.low + 0.05, self.dofs.high - 0.05)
+        d.qpos[self._qadr] = q0
+        d.act[:] = q0
+        self.hydraulics.reset()
+        soil = (options or {}).get("soil")
+        if soil is not None:
+            heights = self._check_soil_state(soil)
+        else:
+            heights = np.full((self.grid.ny, self.grid.nx), cfg.surface_z_m)
+        self.soil = SoilGrid(self.grid, cfg.soil, heights)
+        self.bucket_m3 = 0.0
+        self.truck_m3 = 0.0
+        self.lost_m3 = 0.0
+        self._set_payload()
+        self._set_soil_force(0.0, np.zeros(3))
+        mujoco.mj_forward(m, d)
+        self._edge = self._edge_pose()
+        self._edge_velocity = np.zeros(3)
+        r = math.hypot(self._edge[0][0], self._edge[0][1])
+        self._travel = -self._edge[0][:2] / r  # toward the machine: the usual drag
+        self.total_m3 = self.soil.volume_m3()
+        self._stalled = np.zeros(4, dtype=bool)
+        return self._state(np.zeros(4), {})
+
+    def soil_state(self) -> dict[str, Any]:
+        """A copy of the soil heights, restorable with ``reset(options={"soil": ...})``."""
+        assert self.soil is not None
+        return {"heights_m": self.soil.h.copy(), "grid_shape": self.config.grid_shape}
+
+    def _check_soil_state(self, soil: Any) -> np.ndarray:
+        if not isinstance(soil, dict) or "heights_m" not in soil:
+            raise ValueError(
+                "options['soil']: expected the dict returned by soil_state(), "
+                f"got {type(soil).__name__}")
+        heights = np.asarray(soil["heights_m"], dtype=np.float64)
+        if heights.shape != (self.grid.ny, self.grid.nx):
+            raise ValueError(f"options['soil']: expected heights of shape "
+                             f"{(self.grid.ny, self.grid.nx)}, got {heights.shape}")
+        return heights
+
+    # ------------------------------------------------------------------ geometry
+    def _edge_pose(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Cutting-edge centre, lateral unit vector (xy), tip direction, mouth normal."""
+        d = self.data
+        rot = d.xmat[self._bucket].reshape(3, 3)
+        lateral = rot[:2, 1].copy()
+        norm = math.hypot(lateral[0], lateral[1])
+        lateral = lateral / norm if norm > 1e-9 else np.array([0.0, 1.0])
+        return d.site_xpos[self._tip].copy(), lateral, rot[:, 0].copy(), -rot[:, 2].copy()
+
+    def mouth_angle(self) -> float:
+        """Angle [rad] between the bucket's mouth normal and the vertical."""
+        return math.acos(max(-1.0, min(1.0, float(self._edge[3][2]))))
+
+    def retained_m3(self, angle: float) -> float:
+        """Volume the bucket can hold at mouth angle ``angle`` (full -> empty, linear)."""
+        s = self.config.soil
+        a, lo, hi = math.degrees(angle), s.retention_angle_deg, s.empty_angle_deg
+        frac = 1.0 if a <= lo else 0.0 if a >= hi else (hi - a) / (hi - lo)
+        return frac * s.bucket_capacity_m3
+
+    def _rake(self, tip_dir: FloatArray, velocity: FloatArray, tip: FloatArray) -> float:
+        """Rake angle [rad] of the bucket lip with respect to its horizontal travel."""
+        vh = velocity[:2]
+        speed = math.hypot(vh[0], vh[1])
+        if speed > 1e-3:
+            travel = vh / speed
+            self._travel = travel
+        else:  # at rest: the last direction of travel
+            travel = self._travel
+        back = -tip_dir  # from the lip up the bucket
+        cos = -(back[0] * travel[0] + back[1] * travel[1])
+        return math.acos(max(-1.0, min(1.0, cos)))
+
+    # ------------------------------------------------------------------ actuation
+    def _set_payload(self) -> None:
+        mass = max(self.bucket_m3 * self.config.soil.density_kg_m3, 1e-6)
+        self.model.body_mass[self._payload] = mass
+        self.model.body_inertia[self._payload] = mass * 4e-4  # ~ a 5 cm lump [kg m²]
+
+    def _set_soil_force(self, force_n: float, direction: FloatArray) -> None:
+        limits = np.maximum(force_n * np.maximum(np.abs(direction), 0.1), 1e-9)
+        self.model.actuator_forcerange[self._soil_act, 0] = -limits
+        self.model.actuator_forcerange[self._soil_act, 1] = limits
+
+    def apply(self, command: FloatArray) -> State:
+        """Apply joystick ``command`` (4 axes in [-1, 1]) for one control period."""
+        m, d, h = self.model, self.data, self.hydraulics
+        soil = self.soil
+        assert soil is not None, "reset() first"
+        density = self.config.soil.density_kg_m3
+        rates = h.command(command)
+        ff = h.kv * rates
+        d.ctrl[self._servo] = rates
+        d.ctrl[self._ff] = ff
+        m.actuator_forcerange[self._servo, 0] = -h.torque - ff
+        m.actuator_forcerange[self._servo, 1] = h.torque - ff
+
+        center0, lateral0, tip_dir0, _ = self._edge
+        edge_vel = self._edge_velocity
+        depth = soil.depth_at(center0, lateral0)
+        force = 0.0
+        if depth > 0.0:
+            force = self.fee.force(depth, self._rake(tip_dir0, edge_vel, center0))
+            speed = float(np.linalg.norm(edge_vel))
+            direction = edge_vel / speed if speed > 1e-6 else np.ones(3) / math.sqrt(3)
+        else:
+            direction = np.zeros(3)
+        self._set_soil_force(force, direction)
+        self._set_payload()
+
+        mujoco.mj_step(m, d, nstep=self.frame_skip)
+        q = d.qpos[self._qadr]
+        d.act[:] = np.clip(d.act, q - h.windup, q + h.windup)
+
+        self._edge = edge = self._edge_pose()
+        center1, lateral1 = edge[0], edge[1]
+        self._edge_velocity = (center1 - center0) / self.dt
+        room = max(self.config.soil.bucket_capacity_m3 - self.bucket_m3, 0.0)
+        move = center1 - center0
+        feeding = float(move @ edge[3]) > 0.0 or float(move @ edge[2]) > 0.0
+        cut = 0.0
+        if feeding and float(move @ move) > MIN_CUT_STEP_M**2:
+            cut = soil.cut(center0, center1, lateral1, room)
+        self.bucket_m3 += cut
+
+        angle = self.mouth_angle()
+        excess = self.bucket_m3 - self.retained_m3(angle)
+        poured = min(max(excess, 0.0), self.config.soil.pour_rate_m3_s * self.dt)
+        to_truck = to_trench = to_lost = 0.0
+        if poured > 0.0:
+            self.bucket_m3 -= poured
+            x, y = float(center1[0]), float(center1[1])
+            x0, x1, y0, y1 = self.truck_box
+            if x0 <= x <= x1 and y0 <= y <= y1:
+                to_truck = poured
+                self.truck_m3 += poured
+            else:
+                to_trench = soil.deposit(x, y, poured)
+                to_lost = poured - to_trench
+                self.lost_m3 += to_lost
+        if self.bucket_m3 < 1e-12:
+            self.bucket_m3 = 0.0
+        window = soil._window(np.array([center0[0], center1[0]]),
+                              np.array([center0[1], center1[1]]), margin=3)
+        soil.relax(window if cut > 0 else None)
+
+        torque = d.actuator_force[self._servo] + d.actuator_force[self._ff]
+        slow = np.abs(d.qvel[self._vadr]) < 0.2 * np.abs(rates)
+        self._stalled = (np.abs(rates) > 0.1 * h.max_rate) & slow & (
+            np.abs(torque) >= 0.95 * h.torque)
+        sensors = {
+            "cut_kg": cut * density,
+            "to_truck_kg": to_truck * density,
+            "to_trench_kg": to_trench * density,
+            "to_lost_kg": to_lost * density,
+            "soil_force_n": force,
+            "cut_depth_m": depth,
+        }
+        return self._state(np.asarray(command, dtype=np.float64), sensors)
+
+    def _state(self, command: FloatArray, step_sensors: dict[str, Any]) -> State:
+        d = self.data
+        density = self.config.soil.density_kg_m3
+        assert self.soil is not None
+        sensors = {
+            "bucket_kg": self.bucket_m3 * density,
+            "truck_kg": self.truck_m3 * density,
+            "lost_kg": self.lost_m3 * density,
+            "soil_kg": self.soil.mass_kg(),
+            "total_kg": self.total_m3 * density,
+            "fill": self.bucket_m3 / self.config.soil.bucket_capacity_m3,
+            "stalled": self._stalled.copy(),
+            "tip_pos": self._edge[0].copy(),
+            "mouth_angle_rad": self.mouth_angle(),
+            "cut_kg": 0.0, "to_truck_kg": 0.0, "to_trench_kg": 0.0, "to_lost_kg": 0.0,
+            "soil_force_n": 0.0, "cut_depth_m": 0.0,
+        }
+        sensors.update(step_sensors)
+        return State(t=float(d.time), q=d.qpos[self._qadr].copy(),
+                     qd=d.qvel[self._vadr].copy(), command=command, sensors=sensors)
+
+    # ------------------------------------------------------------------ rendering
+    def render(self, width: int, height: int, camera: str = "overview") -> np.ndarray:
+        """RGB frame of the scene; the soil heightmap is re-uploaded when it changed."""
+        m = self.model
+        if self._renderer is None or (self._renderer.width, self._renderer.height) != (
+                width, height):
+            if self._renderer is not None:
+                self._renderer.close()
+            self._renderer = OffscreenRenderer(m, width, height)
+            self._uploaded = -1
+        assert self.soil is not None
+        if self.soil.version != self._uploaded:
+            g = self.grid
+            span = g.top_z_m - g.floor_z_m
+            data = np.clip((self.soil.h - g.floor_z_m) / span, 0.0, 1.0)
+            adr = m.hfield_adr[self._hfield]
+            m.hfield_data[adr: adr + data.size] = data.ravel().astype(np.float32)
+            self._renderer.upload_hfield(self._hfield)
+            self._uploaded = self.soil.version
+        level = self.truck_m3 / self._truck_area
+        m.geom_size[self._truck_geom, 2] = max(0.5 * level, 1e-4)
+        m.geom_pos[self._truck_geom, 2] = 0.01 + 0.5 * level
+        m.geom_size[self._payload_geom, 2] = max(0.025 * self.bucket_m3 /
+                                                 self.config.soil.bucket_capacity_m3, 1e-4)
+        return self._renderer.render(self.data, camera)
+
+    def close(self) -> None:
+        """Free the renderer."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        state["_uploaded"] = -1
+        return state

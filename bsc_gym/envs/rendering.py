@@ -1,0 +1,55 @@
+"""Offscreen rendering of MuJoCo worlds, with the one private-API touch in one place.
+
+Headless machines render through EGL (``MUJOCO_GL=egl``, software GL here). Shadows are
+switched off in the models (4-7x faster with llvmpipe, FACTS.md).
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import mujoco
+import numpy as np
+
+
+def default_gl_backend() -> None:
+    """Pick EGL when no display is available and the user chose nothing."""
+    if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+        os.environ["MUJOCO_GL"] = "egl"
+
+
+class OffscreenRenderer:
+    """A ``mujoco.Renderer`` that can re-upload height fields changed at runtime.
+
+    Args:
+        model: the model.
+        width: image width [px].
+        height: image height [px].
+    """
+
+    def __init__(self, model: mujoco.MjModel, width: int, height: int) -> None:
+        default_gl_backend()
+        self.model = model
+        self.width = int(width)
+        self.height = int(height)
+        self._renderer = mujoco.Renderer(model, height=self.height, width=self.width)
+
+    def upload_hfield(self, hfield_id: int) -> None:
+        """Send a changed ``model.hfield_data`` to the GPU (otherwise it is not drawn).
+
+        ``mujoco.Renderer`` keeps its GL context and ``MjrContext`` private; this is the
+        only place that reaches for them.
+        """
+        r: Any = self._renderer
+        r._gl_context.make_current()
+        mujoco.mjr_uploadHField(self.model, r._mjr_context, hfield_id)
+
+    def render(self, data: mujoco.MjData, camera: str | int) -> np.ndarray:
+        """RGB frame ``(height, width, 3)`` uint8 from ``camera``."""
+        self._renderer.update_scene(data, camera=camera)
+        return self._renderer.render()
+
+    def close(self) -> None:
+        """Free the GL resources."""
+        self._renderer.close()
