@@ -1,7 +1,8 @@
 """Offscreen rendering of MuJoCo worlds, with the one private-API touch in one place.
 
-Headless machines render through EGL (``MUJOCO_GL=egl``, software GL here). Shadows are
-switched off in the models (4-7x faster with llvmpipe, FACTS.md).
+Headless machines render through EGL (``MUJOCO_GL=egl``, software GL here; importing
+:mod:`bsc_gym.envs` selects it when there is no display). Shadows are switched off in
+the models (4-7x faster with llvmpipe, FACTS.md).
 """
 
 from __future__ import annotations
@@ -11,12 +12,6 @@ from typing import Any
 
 import mujoco
 import numpy as np
-
-
-def default_gl_backend() -> None:
-    """Pick EGL when no display is available and the user chose nothing."""
-    if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
-        os.environ["MUJOCO_GL"] = "egl"
 
 
 class OffscreenRenderer:
@@ -29,11 +24,17 @@ class OffscreenRenderer:
     """
 
     def __init__(self, model: mujoco.MjModel, width: int, height: int) -> None:
-        default_gl_backend()
         self.model = model
         self.width = int(width)
         self.height = int(height)
-        self._renderer = mujoco.Renderer(model, height=self.height, width=self.width)
+        try:
+            self._renderer = mujoco.Renderer(model, height=self.height, width=self.width)
+        except mujoco.FatalError as exc:
+            raise RuntimeError(
+                f"offscreen rendering failed with MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}; "
+                "without a display set MUJOCO_GL=egl (or osmesa) before mujoco is first "
+                "imported"
+            ) from exc
 
     def upload_hfield(self, hfield_id: int) -> None:
         """Send a changed ``model.hfield_data`` to the GPU (otherwise it is not drawn).

@@ -120,7 +120,7 @@ class ExcavatorTrenchLoadEnv(gym.Env):
         grid = self.world.grid
         self.task = TrenchLoadTask(self.world.dofs, ArmGeometry.from_model(self.world.model),
                                    container_depth_m=-grid.floor_z_m, config=task)
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (4,), dtype=np.float32)
+        self.action_space: gym.spaces.Box = gym.spaces.Box(-1.0, 1.0, (4,), dtype=np.float32)
         low = np.concatenate([[-1.1] * 4, [-3.0] * 4, [0.0], [-0.5] * PROFILE_BINS])
         high = np.concatenate([[1.1] * 4, [3.0] * 4, [1.5], [1.5] * PROFILE_BINS])
         self.observation_space = gym.spaces.Box(low.astype(np.float32),

@@ -73,6 +73,18 @@ class SoilConfig:
         return self.bucket_capacity_m3 * self.density_kg_m3
 
 
+def retained_volume_m3(mouth_angle_rad: float, config: SoilConfig) -> float:
+    """Volume the bucket holds with its mouth normal at ``mouth_angle_rad`` from vertical.
+
+    Full heaped capacity up to the retention angle, none from the empty angle, linear in
+    between.
+    """
+    a = math.degrees(mouth_angle_rad)
+    lo, hi = config.retention_angle_deg, config.empty_angle_deg
+    frac = 1.0 if a <= lo else 0.0 if a >= hi else (hi - a) / (hi - lo)
+    return frac * config.bucket_capacity_m3
+
+
 # ------------------------------------------------------------------ earthmoving equation
 
 
@@ -274,13 +286,28 @@ class SoilGrid:
         z = center0[2] + frac * (center1[2] - center0[2])
         return (r0, r1, c0, c1), inside, z
 
-    def depth_at(self, center: FloatArray, lateral: FloatArray) -> float:
-        """Mean soil depth above the edge [m] over the cells under it (0 if none)."""
-        (r0, r1, c0, c1), inside, z = self.edge_cells(center, center, lateral)
-        if not inside.any():
+    def depth_at(self, center: FloatArray, lateral: FloatArray, reach_cells: int = 2) -> float:
+        """Depth [m] of the edge below the soil around it (0 if it is above the surface).
+
+        The largest ``surface - edge`` over the edge's footprint widened by
+        ``reach_cells`` on either side: the edge's own slot is already cut down to it, so
+        the undisturbed soil next to it is what it is buried in.
+        """
+        s = self.spec
+        half_w = 0.5 * self.config.bucket_width_m
+        reach = (reach_cells + 0.5) * max(s.dx_m, s.dy_m)
+        ends = np.array([center[:2] + half_w * lateral, center[:2] - half_w * lateral])
+        r0, r1, c0, c1 = self._window(ends[:, 0], ends[:, 1], margin=reach_cells + 1)
+        if r0 >= r1 or c0 >= c1:
             return 0.0
-        depth = np.maximum(self.h[r0:r1, c0:c1] - z, 0.0)[inside]
-        return float(depth.mean())
+        px = self.x[c0:c1][None, :] - center[0]
+        py = self.y[r0:r1][:, None] - center[1]
+        lat = px * lateral[0] + py * lateral[1]
+        perp = py * lateral[0] - px * lateral[1]
+        near = (np.abs(lat) <= half_w) & (np.abs(perp) <= reach)
+        if not near.any():
+            return 0.0
+        return float(max(np.max(self.h[r0:r1, c0:c1][near]) - center[2], 0.0))
 
     def cut(self, center0: FloatArray, center1: FloatArray, lateral: FloatArray,
             room_m3: float) -> float:

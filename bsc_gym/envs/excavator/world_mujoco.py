@@ -19,7 +19,7 @@ from ...shared_control._checks import FloatArray, check_int, check_real
 from ..core import DofSet, DofSpec, State
 from ..rendering import OffscreenRenderer
 from .hydraulics import DEFAULT_AXES, AxisConfig, Hydraulics
-from .soil import EarthmovingEquation, GridSpec, SoilConfig, SoilGrid
+from .soil import EarthmovingEquation, GridSpec, SoilConfig, SoilGrid, retained_volume_m3
 
 ASSET = pathlib.Path(__file__).parent / "assets" / "excavator.xml"
 JOINTS = ("swing", "boom", "stick", "bucket")
@@ -39,7 +39,11 @@ class ExcavatorConfig:
         axes: hydraulic axes (swing, boom, stick, bucket).
         soil: soil and bucket parameters.
         soil_damping_ns_m: slope of the force-limited soil dampers at the cutting edge
-            [N s/m]; their force range is the earthmoving-equation force.
+            [N s/m]; their force range is the earthmoving-equation force. Steep enough
+            that the resistance reaches that force at about a millimetre per second, so
+            the soil behaves plastically (rate-independent) and can stall an axis; the
+            implicit integrator keeps it stable (FACTS.md: force-limited dampers were
+            stable at 20 Hz where a constant force was not).
         grid_shape: ``(rows, cols)`` of the soil heightmap (rows along y).
         surface_z_m: initial soil surface height (the ground is at 0).
         init_q: start pose [rad].
@@ -49,7 +53,7 @@ class ExcavatorConfig:
     control_hz: float = 20.0
     axes: tuple[AxisConfig, ...] = DEFAULT_AXES
     soil: SoilConfig = field(default_factory=SoilConfig)
-    soil_damping_ns_m: float = 400.0
+    soil_damping_ns_m: float = 20_000.0
     grid_shape: tuple[int, int] = (48, 64)
     surface_z_m: float = 0.0
     init_q: tuple[float, float, float, float] = READY_Q
@@ -194,13 +198,6 @@ class ExcavatorWorld:
         """Angle [rad] between the bucket's mouth normal and the vertical."""
         return math.acos(max(-1.0, min(1.0, float(self._edge[3][2]))))
 
-    def retained_m3(self, angle: float) -> float:
-        """Volume the bucket can hold at mouth angle ``angle`` (full -> empty, linear)."""
-        s = self.config.soil
-        a, lo, hi = math.degrees(angle), s.retention_angle_deg, s.empty_angle_deg
-        frac = 1.0 if a <= lo else 0.0 if a >= hi else (hi - a) / (hi - lo)
-        return frac * s.bucket_capacity_m3
-
     def _rake(self, tip_dir: FloatArray, velocity: FloatArray, tip: FloatArray) -> float:
         """Rake angle [rad] of the bucket lip with respect to its horizontal travel."""
         vh = velocity[:2]
@@ -267,7 +264,7 @@ class ExcavatorWorld:
         self.bucket_m3 += cut
 
         angle = self.mouth_angle()
-        excess = self.bucket_m3 - self.retained_m3(angle)
+        excess = self.bucket_m3 - retained_volume_m3(angle, self.config.soil)
         poured = min(max(excess, 0.0), self.config.soil.pour_rate_m3_s * self.dt)
         to_truck = to_trench = to_lost = 0.0
         if poured > 0.0:

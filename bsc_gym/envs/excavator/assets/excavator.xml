@@ -122,10 +122,10 @@
          (site transmission relative to a world site). Force range set every control step
          from the Fundamental Earthmoving Equation; zero when the edge is out of the soil. -->
     <general name="soil_x" site="tip" refsite="world_ref" gear="1 0 0 0 0 0" gainprm="0"
-             biastype="affine" biasprm="0 0 -400" ctrlrange="0 1" forcelimited="true" forcerange="-1e-9 1e-9"/>
+             biastype="affine" biasprm="0 0 -20000" ctrlrange="0 1" forcelimited="true" forcerange="-1e-9 1e-9"/>
     <general name="soil_y" site="tip" refsite="world_ref" gear="0 1 0 0 0 0" gainprm="0"
-             biastype="affine" biasprm="0 0 -400" ctrlrange="0 1" forcelimited="true" forcerange="-1e-9 1e-9"/>
+             biastype="affine" biasprm="0 0 -20000" ctrlrange="0 1" forcelimited="true" forcerange="-1e-9 1e-9"/>
     <general name="soil_z" site="tip" refsite="world_ref" gear="0 0 1 0 0 0" gainprm="0"
-             biastype="affine" biasprm="0 0 -400" ctrlrange="0 1" forcelimited="true" forcerange="-1e-9 1e-9"/>
+             biastype="affine" biasprm="0 0 -20000" ctrlrange="0 1" forcelimited="true" forcerange="-1e-9 1e-9"/>
   </actuator>
 </mujoco>
