@@ -8,8 +8,7 @@ import pytest
 
 from bsc_gym.envs.excavator import ExcavatorTrenchLoadEnv, SoilConfig
 from bsc_gym.envs.excavator.kinematics import ArmGeometry
-
-from .scripted import follow_plan
+from bsc_gym.envs.excavator.scripted import drive_to, follow_plan
 
 ENV_ID = "bsc/ExcavatorTrenchLoad-v0"
 HEAPED_KG = 0.6e-3 * 1600  # heaped capacity 0.6 L of dry sand at 1600 kg/m³
@@ -112,6 +111,8 @@ def test_trench_deepens_and_the_plan_follows(env):
 
 
 def dig_in(soil, depth_m, steps=60):
+    """Push the bucket from above the trench toward ``depth_m`` below the surface with a
+    stiff P law (full deflection until close); return (peak force, events, stall s)."""
     env = gym.make(ENV_ID, soil=soil)
     env.reset(seed=0)
     base = env.unwrapped
@@ -122,29 +123,50 @@ def dig_in(soil, depth_m, steps=60):
     forces, events = [], []
     for _ in range(steps):
         q = base.world.dofs.normalize(base.world.data.qpos[:4])
-        _, _, _, _, info = env.step(np.clip(4 * (down - q), -1, 1))
+        _, _, _, _, info = env.step(np.clip(20 * (down - q), -1, 1))
         forces.append(base._state.sensors["soil_force_n"])
         events.extend(info["events"])
     return max(forces), events, info["metrics"]["stall_time_s"]
 
 
-def follow_plan_to(env, target, steps=200):
+def follow_plan_to(env, target):
+    drive_to(env, target, tol=0.02, max_steps=200)
+
+
+def push_boom_down(soil, steps=16):
+    """Full boom-down from above the trench; return tip heights, stalled-boom steps,
+    peak resistance, events."""
+    env = gym.make(ENV_ID, soil=soil)
+    env.reset(seed=0)
     base = env.unwrapped
+    geo = ArmGeometry.from_model(base.model)
+    follow_plan_to(env, base.world.dofs.normalize(geo.inverse(0.6, 0.04, -1.1, 0.0)))
+    z, stalled, force, events = [], 0, 0.0, []
     for _ in range(steps):
-        q = base.world.dofs.normalize(base.world.data.qpos[:4])
-        if np.max(np.abs(target - q)) < 0.02:
-            return
-        env.step(np.clip(4 * (target - q), -1, 1))
+        _, _, _, _, info = env.step(np.array([0.0, -1.0, 0.0, 0.0]))
+        s = base._state.sensors
+        z.append(s["tip_pos"][2])
+        stalled += int(s["stalled"][1])
+        force = max(force, s["soil_force_n"])
+        events.extend(info["events"])
+    return np.array(z), stalled, force, events
 
 
-def test_digging_deeper_raises_the_resistance_and_cohesive_soil_stalls():
+def test_digging_deeper_raises_the_resistance():
     shallow, _, _ = dig_in(SoilConfig(), 0.02)
-    deep, ev_dry, stall_dry = dig_in(SoilConfig(), 0.06)
+    deep, events, stall_s = dig_in(SoilConfig(), 0.06)
     assert deep > 2 * shallow > 0
-    assert "stall" not in ev_dry and stall_dry == 0.0
-    clay, ev_clay, stall_clay = dig_in(SoilConfig(cohesion_pa=8000.0), 0.06)
-    assert clay > 5 * deep
-    assert "stall" in ev_clay and stall_clay > 0.5
+    assert "stall" not in events and stall_s == 0.0
+
+
+def test_cohesive_soil_stalls_the_boom_where_dry_sand_does_not():
+    # 0.8 s of full boom-down: through dry sand toward the container floor (-0.15 m);
+    # 8 kPa of cohesion (FEE ~ 10x more at depth) stops it early
+    z_dry, stalled_dry, f_dry, ev_dry = push_boom_down(SoilConfig())
+    z_clay, stalled_clay, f_clay, ev_clay = push_boom_down(SoilConfig(cohesion_pa=8000.0))
+    assert z_dry.min() < -0.12 and stalled_dry <= 2 and "stall" not in ev_dry
+    assert z_clay.min() > -0.09 and stalled_clay >= 4 and "stall" in ev_clay
+    assert f_clay > 3 * f_dry
 
 
 # ------------------------------------------------------------------ spills and mass

@@ -123,8 +123,9 @@ def test_relaxation_conserves_volume_and_reaches_the_repose_slope(seed):
     g = grid(heights=h)
     before = g.volume_m3()
     full = (0, 31, 0, 41)
+    g.relax(full)
     for _ in range(400):
-        g.relax(full)
+        g.relax()
     assert g.volume_m3() == pytest.approx(before, abs=1e-12)
     limit = 0.01 * math.tan(math.radians(34)) + 1e-4
     assert np.abs(np.diff(g.h, axis=0)).max() < limit
@@ -140,7 +141,7 @@ def test_relaxation_touches_only_the_region_near_the_change():
     for _ in range(5):
         g.relax()
     np.testing.assert_array_equal(g.h[60:, 60:], far)
-    assert g.dirty is not None  # the avalanche is still spreading, step by step
+    assert g.tiles.any() and not g.tiles.all()  # still spreading, tile by tile
 
 
 def test_profile_bins():

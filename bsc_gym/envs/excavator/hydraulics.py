@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...shared_control._checks import FloatArray, as_array, check_real
+from ...shared_control._checks import FloatArray, as_vector, check_real, clip
 
 
 @dataclass(frozen=True)
@@ -58,7 +58,7 @@ DEFAULT_AXES: tuple[AxisConfig, ...] = (
 
 def valve(u: FloatArray, deadband: FloatArray) -> FloatArray:
     """Valve opening in [-1, 1] from joystick deflection ``u`` (dead band, saturation)."""
-    mag = np.clip((np.abs(u) - deadband) / (1.0 - deadband), 0.0, 1.0)
+    mag = clip((np.abs(u) - deadband) / (1.0 - deadband), 0.0, 1.0)
     return np.sign(u) * mag
 
 
@@ -90,7 +90,7 @@ class Hydraulics:
 
     def command(self, u: FloatArray) -> FloatArray:
         """Advance the spool lag one control period; return joint rate commands [rad/s]."""
-        u = as_array("u", u, shape=(len(self.axes),))
-        target = self.max_rate * valve(np.clip(u, -1.0, 1.0), self.deadband)
+        u = clip(as_vector("u", u, len(self.axes)), -1.0, 1.0)
+        target = self.max_rate * valve(u, self.deadband)
         self.rate = self.rate + self.alpha * (target - self.rate)
         return self.rate

@@ -25,12 +25,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ...shared_control._checks import FloatArray, check_int, check_real
+from .soil_kernels import buried_depth, cut_swept, relax_tiles
 
 G = 9.81  # [m/s²]
+#: A cell whose height moved less than this in a relaxation call has settled [m]; the
+#: region being relaxed shrinks to the cells that still move.
+SETTLED_M = 1e-6
+#: Edge of the square tiles [cells] that track where the soil is unsettled.
+TILE = 8
 
 
 @dataclass(frozen=True)
@@ -109,18 +116,18 @@ def mckyes_factors(rake: float, rho: FloatArray, phi: float, delta: float) -> tu
 class EarthmovingEquation:
     """Fundamental Earthmoving Equation with factors tabulated over the rake angle.
 
-    The rake angle is clipped to [15°, 110°]; beyond it the wide-blade mechanism does not
-    describe a bucket (a bucket pushed backwards, or one lying flat).
+    The rake angle is clipped to [15°, 100°]; beyond it the wide-blade mechanism does
+    not describe a bucket (its factors diverge as the blade turns its back to the soil).
     """
 
     RAKE_MIN = math.radians(15.0)
-    RAKE_MAX = math.radians(110.0)
+    RAKE_MAX = math.radians(100.0)
 
     def __init__(self, config: SoilConfig) -> None:
         self.config = config
         phi = math.radians(config.friction_angle_deg)
         delta = math.radians(config.tool_friction_angle_deg)
-        self.rakes = np.radians(np.arange(15.0, 110.5, 0.5))
+        self.rakes = np.radians(np.arange(15.0, 100.25, 0.5))
         rho = np.radians(np.arange(1.0, 89.5, 0.25))
         table = np.empty((self.rakes.size, 4))
         for i, rake in enumerate(self.rakes):
@@ -212,8 +219,13 @@ class SoilGrid:
         self.y = spec.y0_m + spec.dy_m * np.arange(spec.ny)
         self.max_step_x = spec.dx_m * math.tan(math.radians(config.repose_angle_deg))
         self.max_step_y = spec.dy_m * math.tan(math.radians(config.repose_angle_deg))
-        self.dirty: tuple[int, int, int, int] | None = None  # (r0, r1, c0, c1), exclusive
+        ty, tx = -(-spec.ny // TILE), -(-spec.nx // TILE)
+        self.tiles = np.zeros((ty, tx), dtype=bool)  # where heights may be unsettled
+        self.cells_relaxed = 0  # cells the last relax() call visited
         self.version = 0  # bumped whenever heights change (render re-upload)
+        self._profile_key: tuple[int, int, float] | None = None
+        self._profile = np.zeros(0)
+        self._profile_layout: dict[tuple[int, float], tuple[int, int, Any, Any]] = {}
 
     # -------------------------------------------------------------- bookkeeping
     def volume_m3(self) -> float:
@@ -224,67 +236,33 @@ class SoilGrid:
         """Soil mass in the container."""
         return self.volume_m3() * self.config.density_kg_m3
 
-    def _window(self, xs: FloatArray, ys: FloatArray, margin: int = 1) -> tuple[int, int,
-                                                                                   int, int]:
-        """Row/column bounds (exclusive) of the cells around points ``xs, ys``."""
+    def window(self, x_lo: float, x_hi: float, y_lo: float, y_hi: float,
+               margin: int = 1) -> tuple[int, int, int, int]:
+        """Row/column bounds ``(r0, r1, c0, c1)`` (exclusive) of the cells over a box."""
         s = self.spec
-        c0 = int(math.floor((float(xs.min()) - s.x0_m) / s.dx_m)) - margin
-        c1 = int(math.ceil((float(xs.max()) - s.x0_m) / s.dx_m)) + margin + 1
-        r0 = int(math.floor((float(ys.min()) - s.y0_m) / s.dy_m)) - margin
-        r1 = int(math.ceil((float(ys.max()) - s.y0_m) / s.dy_m)) + margin + 1
+        c0 = int(math.floor((x_lo - s.x0_m) / s.dx_m)) - margin
+        c1 = int(math.ceil((x_hi - s.x0_m) / s.dx_m)) + margin + 1
+        r0 = int(math.floor((y_lo - s.y0_m) / s.dy_m)) - margin
+        r1 = int(math.ceil((y_hi - s.y0_m) / s.dy_m)) + margin + 1
         return max(r0, 0), min(r1, s.ny), max(c0, 0), min(c1, s.nx)
 
     def _mark(self, r0: int, r1: int, c0: int, c1: int) -> None:
-        """Add a region (clipped to the grid) to the dirty region; heights changed."""
+        """Heights in rows ``r0:r1``, columns ``c0:c1`` changed: their tiles are unsettled."""
         s = self.spec
         r0, r1, c0, c1 = max(r0, 0), min(r1, s.ny), max(c0, 0), min(c1, s.nx)
         if r0 >= r1 or c0 >= c1:
             return
-        if self.dirty is None:
-            self.dirty = (r0, r1, c0, c1)
-        else:
-            d = self.dirty
-            self.dirty = (min(d[0], r0), max(d[1], r1), min(d[2], c0), max(d[3], c1))
+        self.tiles[r0 // TILE: (r1 - 1) // TILE + 1, c0 // TILE: (c1 - 1) // TILE + 1] = True
         self.version += 1
 
     # -------------------------------------------------------------- cutting
-    def edge_cells(
-        self, center0: FloatArray, center1: FloatArray, lateral: FloatArray
-    ) -> tuple[tuple[int, int, int, int], np.ndarray, FloatArray]:
-        """Cells swept by a cutting edge moving from ``center0`` to ``center1``.
-
-        The edge is a segment of ``bucket_width_m`` along the unit ``lateral`` (xy),
-        centred at the given 3-D points. Returns the window bounds, a boolean mask of the
-        swept cells in it and the edge height [m] above each cell (interpolated along the
-        motion).
-        """
-        s = self.spec
-        half_w = 0.5 * self.config.bucket_width_m
-        half_cell = 0.5 * max(s.dx_m, s.dy_m)
-        ends = np.array([center0[:2] + half_w * lateral, center0[:2] - half_w * lateral,
-                         center1[:2] + half_w * lateral, center1[:2] - half_w * lateral])
-        r0, r1, c0, c1 = self._window(ends[:, 0], ends[:, 1])
-        if r0 >= r1 or c0 >= c1:
-            return (r0, r1, c0, c1), np.zeros((0, 0), dtype=bool), np.zeros((0, 0))
-        px = self.x[c0:c1][None, :] - center0[0]
-        py = self.y[r0:r1][:, None] - center0[1]
-        move = center1[:2] - center0[:2]
-        length2 = float(move @ move)
-        lat = px * lateral[0] + py * lateral[1]
-        perp_dir = np.array([-lateral[1], lateral[0]])
-        if length2 > 1e-12:
-            along = (px * move[0] + py * move[1]) / length2
-            pad = half_cell / math.sqrt(length2)
-            frac = np.clip(along, 0.0, 1.0)
-            lat = lat - frac * float(move @ lateral)
-            # the edge is perpendicular-ish to the motion; use the footprint of the path
-            inside = (along >= -pad) & (along <= 1.0 + pad) & (np.abs(lat) <= half_w)
-        else:
-            frac = np.zeros_like(px)
-            perp = px * perp_dir[0] + py * perp_dir[1]
-            inside = (np.abs(lat) <= half_w) & (np.abs(perp) <= half_cell)
-        z = center0[2] + frac * (center1[2] - center0[2])
-        return (r0, r1, c0, c1), inside, z
+    def _edge_window(self, p0: FloatArray, p1: FloatArray, margin: int) -> tuple[int, int,
+                                                                                  int, int]:
+        """Window around the edge centres ``p0`` and ``p1`` widened by the half width."""
+        pad = 0.5 * self.config.bucket_width_m + margin * max(self.spec.dx_m, self.spec.dy_m)
+        x0, x1, y0, y1 = float(p0[0]), float(p1[0]), float(p0[1]), float(p1[1])
+        return self.window(min(x0, x1) - pad, max(x0, x1) + pad, min(y0, y1) - pad,
+                           max(y0, y1) + pad, margin=0)
 
     def depth_at(self, center: FloatArray, lateral: FloatArray, reach_cells: int = 2) -> float:
         """Depth [m] of the edge below the soil around it (0 if it is above the surface).
@@ -293,43 +271,37 @@ class SoilGrid:
         ``reach_cells`` on either side: the edge's own slot is already cut down to it, so
         the undisturbed soil next to it is what it is buried in.
         """
-        s = self.spec
-        half_w = 0.5 * self.config.bucket_width_m
-        reach = (reach_cells + 0.5) * max(s.dx_m, s.dy_m)
-        ends = np.array([center[:2] + half_w * lateral, center[:2] - half_w * lateral])
-        r0, r1, c0, c1 = self._window(ends[:, 0], ends[:, 1], margin=reach_cells + 1)
+        r0, r1, c0, c1 = self._edge_window(center, center, reach_cells + 1)
         if r0 >= r1 or c0 >= c1:
             return 0.0
-        px = self.x[c0:c1][None, :] - center[0]
-        py = self.y[r0:r1][:, None] - center[1]
-        lat = px * lateral[0] + py * lateral[1]
-        perp = py * lateral[0] - px * lateral[1]
-        near = (np.abs(lat) <= half_w) & (np.abs(perp) <= reach)
-        if not near.any():
-            return 0.0
-        return float(max(np.max(self.h[r0:r1, c0:c1][near]) - center[2], 0.0))
+        reach = (reach_cells + 0.5) * max(self.spec.dx_m, self.spec.dy_m)
+        return float(buried_depth(self.h, self.x, self.y, r0, r1, c0, c1,
+                                  np.ascontiguousarray(center, dtype=np.float64),
+                                  np.ascontiguousarray(lateral, dtype=np.float64),
+                                  0.5 * self.config.bucket_width_m, reach))
 
     def cut(self, center0: FloatArray, center1: FloatArray, lateral: FloatArray,
             room_m3: float) -> float:
-        """Lower the swept cells to the edge height, at most ``room_m3`` of soil.
+        """Lower the cells swept by the edge (``center0 -> center1``) to its height.
 
-        Returns the removed volume [m³] (it goes into the bucket).
+        The edge is a segment of ``bucket_width_m`` along the unit ``lateral`` (xy); at
+        most ``room_m3`` of soil is removed. Returns the removed volume [m³] (it goes
+        into the bucket).
         """
         if room_m3 <= 0.0:
             return 0.0
-        (r0, r1, c0, c1), inside, z = self.edge_cells(center0, center1, lateral)
-        if not inside.any():
+        p0 = np.ascontiguousarray(center0, dtype=np.float64)
+        p1 = np.ascontiguousarray(center1, dtype=np.float64)
+        r0, r1, c0, c1 = self._edge_window(p0, p1, 1)
+        if r0 >= r1 or c0 >= c1:
             return 0.0
-        block = self.h[r0:r1, c0:c1]
-        dh = np.where(inside, np.maximum(block - np.maximum(z, self.spec.floor_z_m), 0.0), 0.0)
-        vol = float(dh.sum()) * self.spec.cell_area_m2
-        if vol <= 0.0:
-            return 0.0
-        if vol > room_m3:
-            dh *= room_m3 / vol
-            vol = room_m3
-        block -= dh
-        self._mark(r0, r1, c0, c1)
+        s = self.spec
+        vol = float(cut_swept(self.h, self.x, self.y, r0, r1, c0, c1, p0, p1,
+                              np.ascontiguousarray(lateral, dtype=np.float64),
+                              0.5 * self.config.bucket_width_m, 0.5 * max(s.dx_m, s.dy_m),
+                              s.floor_z_m, room_m3, s.cell_area_m2))
+        if vol > 0.0:
+            self._mark(r0, r1, c0, c1)
         return vol
 
     # -------------------------------------------------------------- deposit and relax
@@ -338,7 +310,7 @@ class SoilGrid:
         if volume_m3 <= 0.0 or not self.spec.contains_xy(x, y):
             return 0.0
         s = self.spec
-        c = int(round((x - s.x0_m) / s.dx_m))
+        c = int(round((x - s.x0_m) / s.dx_m))  # nearest vertex
         r = int(round((y - s.y0_m) / s.dy_m))
         r0, r1 = max(r - 1, 0), min(r + 2, s.ny)
         c0, c1 = max(c - 1, 0), min(c + 2, s.nx)
@@ -350,53 +322,40 @@ class SoilGrid:
         return volume_m3
 
     def relax(self, extra: tuple[int, int, int, int] | None = None) -> None:
-        """Angle-of-repose relaxation over the dirty region (and ``extra``).
+        """Angle-of-repose relaxation over the unsettled tiles (plus the ``extra`` window).
 
         Each pass moves a quarter of every neighbour pair's excess height difference
         (beyond ``cell * tan(repose)``) downhill: mass-conserving and free of overshoot.
-        Cells whose height changed mark their neighbourhood dirty for the next call, so an
-        avalanche spreads over later steps while each call touches only a window near
-        the bucket, whatever the grid size.
+        Tiles that still move stay unsettled along with their neighbours, so an avalanche
+        spreads over later steps while each call touches only the tiles near recent
+        changes, not the whole container.
         """
-        region = self.dirty
-        if extra is not None and extra[0] < extra[1] and extra[2] < extra[3]:
-            region = extra if region is None else (
-                min(region[0], extra[0]), max(region[1], extra[1]),
-                min(region[2], extra[2]), max(region[3], extra[3]))
-        self.dirty = None
-        if region is None or self.config.relax_passes == 0:
+        if extra is not None:
+            self._mark(*extra)
+        self.cells_relaxed = 0
+        if self.config.relax_passes == 0 or not self.tiles.any():
             return
-        s = self.spec
-        r0, r1 = max(region[0] - 1, 0), min(region[1] + 1, s.ny)
-        c0, c1 = max(region[2] - 1, 0), min(region[3] + 1, s.nx)
-        w = self.h[r0:r1, c0:c1]
-        moved = np.zeros(w.shape, dtype=bool)
-        for _ in range(self.config.relax_passes):
-            flux = np.zeros_like(w)
-            if w.shape[1] > 1:
-                d = w[:, 1:] - w[:, :-1]
-                ex = 0.25 * np.sign(d) * np.maximum(np.abs(d) - self.max_step_x, 0.0)
-                flux[:, :-1] += ex
-                flux[:, 1:] -= ex
-            if w.shape[0] > 1:
-                d = w[1:, :] - w[:-1, :]
-                ey = 0.25 * np.sign(d) * np.maximum(np.abs(d) - self.max_step_y, 0.0)
-                flux[:-1, :] += ey
-                flux[1:, :] -= ey
-            active = np.abs(flux) > 1e-12
-            if not active.any():
-                break
-            w += flux
-            moved |= active
-        if moved.any():
-            rows = np.flatnonzero(moved.any(axis=1))
-            cols = np.flatnonzero(moved.any(axis=0))
-            self._mark(r0 + int(rows[0]) - 1, r0 + int(rows[-1]) + 2,
-                       c0 + int(cols[0]) - 1, c0 + int(cols[-1]) + 2)
+        self.cells_relaxed = int(relax_tiles(self.h, self.tiles, TILE, self.max_step_x,
+                                             self.max_step_y, self.config.relax_passes,
+                                             SETTLED_M))
+        self.version += 1
 
     def profile(self, n: int, y_half_width_m: float) -> FloatArray:
-        """Mean soil height in ``n`` bins along x over the central strip ``|y| <= hw``."""
-        rows = np.abs(self.y - float(self.y.mean())) <= y_half_width_m
-        strip = self.h[rows].mean(axis=0)
-        edges = np.linspace(0, self.spec.nx, n + 1).astype(int)
-        return np.array([strip[a:b].mean() for a, b in zip(edges[:-1], edges[1:], strict=True)])
+        """Mean soil height in ``n`` bins along x over the central strip ``|y| <= hw``.
+
+        Cached until the heights change.
+        """
+        key = (self.version, n, y_half_width_m)
+        if self._profile_key == key:
+            return self._profile
+        layout = self._profile_layout.get((n, y_half_width_m))
+        if layout is None:
+            rows = np.flatnonzero(np.abs(self.y - float(self.y.mean())) <= y_half_width_m)
+            edges = np.linspace(0, self.spec.nx, n + 1).astype(int)
+            layout = (int(rows[0]), int(rows[-1]) + 1, edges[:-1], np.diff(edges).astype(float))
+            self._profile_layout[(n, y_half_width_m)] = layout
+        r0, r1, starts, widths = layout
+        strip = self.h[r0:r1].mean(axis=0)
+        self._profile = np.add.reduceat(strip, starts) / widths
+        self._profile_key = key
+        return self._profile

@@ -28,6 +28,10 @@ READY_Q = (0.0, 0.50, -1.46, -0.60)
 #: The edge cuts only when it moved at least this far in a control period and with its
 #: mouth or its lip leading: a resting or retreating bucket takes no soil in.
 MIN_CUT_STEP_M = 5e-4
+#: Time constant [s] of the soil resistance and of the edge velocity it is computed
+#: from: a step change of the earthmoving force (the edge entering a heap, the estimated
+#: direction of travel flipping) would otherwise release the saturated arm like a spring.
+SOIL_FORCE_TAU_S = 0.1
 
 
 @dataclass(frozen=True)
@@ -38,12 +42,6 @@ class ExcavatorConfig:
         control_hz: control rate; physics runs at the model's 500 Hz in between.
         axes: hydraulic axes (swing, boom, stick, bucket).
         soil: soil and bucket parameters.
-        soil_damping_ns_m: slope of the force-limited soil dampers at the cutting edge
-            [N s/m]; their force range is the earthmoving-equation force. Steep enough
-            that the resistance reaches that force at about a millimetre per second, so
-            the soil behaves plastically (rate-independent) and can stall an axis; the
-            implicit integrator keeps it stable (FACTS.md: force-limited dampers were
-            stable at 20 Hz where a constant force was not).
         grid_shape: ``(rows, cols)`` of the soil heightmap (rows along y).
         surface_z_m: initial soil surface height (the ground is at 0).
         init_q: start pose [rad].
@@ -53,7 +51,6 @@ class ExcavatorConfig:
     control_hz: float = 20.0
     axes: tuple[AxisConfig, ...] = DEFAULT_AXES
     soil: SoilConfig = field(default_factory=SoilConfig)
-    soil_damping_ns_m: float = 20_000.0
     grid_shape: tuple[int, int] = (48, 64)
     surface_z_m: float = 0.0
     init_q: tuple[float, float, float, float] = READY_Q
@@ -63,13 +60,20 @@ class ExcavatorConfig:
         check_real("control_hz", self.control_hz, low=1.0, high=500.0)
         if len(self.axes) != 4:
             raise ValueError(f"axes: expected 4 axis configs, got {len(self.axes)}")
-        check_real("soil_damping_ns_m", self.soil_damping_ns_m, low=0.0, low_open=True)
         check_int("grid rows", self.grid_shape[0], low=4)
         check_int("grid cols", self.grid_shape[1], low=4)
         check_real("surface_z_m", self.surface_z_m, low=-0.15, high=0.05)
         if len(self.init_q) != 4:
             raise ValueError(f"init_q: expected 4 joint angles, got {self.init_q}")
         check_real("init_noise_rad", self.init_noise_rad, low=0.0, high=0.2)
+
+
+def _as_slice(ids: list[int]) -> slice:
+    """The slice of consecutive ids (MJCF order keeps each group together)."""
+    first = int(ids[0])
+    if [int(i) for i in ids] != list(range(first, first + len(ids))):
+        raise ValueError(f"model: expected consecutive ids, got {ids}")
+    return slice(first, first + len(ids))
 
 
 class ExcavatorWorld:
@@ -87,19 +91,22 @@ class ExcavatorWorld:
     def __init__(self, config: ExcavatorConfig | None = None) -> None:
         self.config = cfg = config if config is not None else ExcavatorConfig()
         spec = mujoco.MjSpec.from_file(str(ASSET))
-        spec.hfields[0].nrow, spec.hfields[0].ncol = cfg.grid_shape
+        hfield = spec.hfields[0]
+        hfield.nrow, hfield.ncol = cfg.grid_shape
+        hfield.userdata = [0.0] * (cfg.grid_shape[0] * cfg.grid_shape[1])
         self.model = model = spec.compile()
         self.data = mujoco.MjData(model)
         self.frame_skip = max(1, int(round(1.0 / (cfg.control_hz * model.opt.timestep))))
         self.dt = self.frame_skip * model.opt.timestep
         self.hydraulics = Hydraulics(cfg.axes, self.dt)
         self.fee = EarthmovingEquation(cfg.soil)
+        self._force_alpha = 1.0 - math.exp(-self.dt / SOIL_FORCE_TAU_S)
 
-        self._qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in JOINTS])
-        self._vadr = np.array([model.jnt_dofadr[model.joint(j).id] for j in JOINTS])
-        self._servo = np.array([model.actuator(j).id for j in JOINTS])
-        self._ff = np.array([model.actuator(f"ff_{j}").id for j in JOINTS])
-        self._soil_act = np.array([model.actuator(f"soil_{a}").id for a in "xyz"])
+        self._qadr = _as_slice([model.jnt_qposadr[model.joint(j).id] for j in JOINTS])
+        self._vadr = _as_slice([model.jnt_dofadr[model.joint(j).id] for j in JOINTS])
+        self._servo = _as_slice([model.actuator(j).id for j in JOINTS])
+        self._ff = _as_slice([model.actuator(f"ff_{j}").id for j in JOINTS])
+        self._soil_tendon = _as_slice([model.tendon(f"soil_{a}").id for a in "xyz"])
         ranges = np.array([model.jnt_range[model.joint(j).id] for j in JOINTS])
         self.dofs = DofSet([DofSpec(j, float(lo), float(hi), a.max_rate_rad_s)
                             for j, (lo, hi), a in zip(JOINTS, ranges, cfg.axes, strict=True)])
@@ -108,9 +115,10 @@ class ExcavatorWorld:
         model.actuator_biasprm[self._servo, 1] = -h.kp
         model.actuator_biasprm[self._servo, 2] = -h.kv
         model.actuator_ctrlrange[self._servo] = np.stack([-h.max_rate, h.max_rate], axis=1)
-        model.actuator_biasprm[self._soil_act, 2] = -cfg.soil_damping_ns_m
 
         self._tip = model.site("tip").id
+        self._bucket_dof = int(model.jnt_dofadr[model.joint("bucket").id])
+        self._bucket_lever = 0.5 * float(model.site("tip").pos[0])  # [m]
         self._bucket = model.body("bucket").id
         self._payload = model.body("payload").id
         self._hfield = model.hfield("soil").id
@@ -162,8 +170,10 @@ class ExcavatorWorld:
         mujoco.mj_forward(m, d)
         self._edge = self._edge_pose()
         self._edge_velocity = np.zeros(3)
+        self._soil_force = 0.0
         r = math.hypot(self._edge[0][0], self._edge[0][1])
-        self._travel = -self._edge[0][:2] / r  # toward the machine: the usual drag
+        # toward the machine, the usual drag
+        self._travel = np.array([-self._edge[0][0] / r, -self._edge[0][1] / r, 0.0])
         self.total_m3 = self.soil.volume_m3()
         self._stalled = np.zeros(4, dtype=bool)
         return self._state(np.zeros(4), {})
@@ -198,18 +208,21 @@ class ExcavatorWorld:
         """Angle [rad] between the bucket's mouth normal and the vertical."""
         return math.acos(max(-1.0, min(1.0, float(self._edge[3][2]))))
 
-    def _rake(self, tip_dir: FloatArray, velocity: FloatArray, tip: FloatArray) -> float:
-        """Rake angle [rad] of the bucket lip with respect to its horizontal travel."""
-        vh = velocity[:2]
-        speed = math.hypot(vh[0], vh[1])
+    def _rake(self, tip_dir: FloatArray, velocity: FloatArray) -> float:
+        """Rake angle [rad]: between the edge's direction of travel and the bucket's lip.
+
+        The lip points from the bucket pin to the cutting edge (``tip_dir``). A vertical
+        lip dragged horizontally is at 90°; a lip leading its motion (penetrating
+        tip first, or leaning back while dragging) is at a small angle and cuts easily;
+        the back of the bucket pushed into the soil is beyond 90° and resists hard.
+        """
+        speed = math.sqrt(float(velocity @ velocity))
         if speed > 1e-3:
-            travel = vh / speed
+            travel = velocity / speed
             self._travel = travel
         else:  # at rest: the last direction of travel
             travel = self._travel
-        back = -tip_dir  # from the lip up the bucket
-        cos = -(back[0] * travel[0] + back[1] * travel[1])
-        return math.acos(max(-1.0, min(1.0, cos)))
+        return math.acos(max(-1.0, min(1.0, float(travel @ tip_dir))))
 
     # ------------------------------------------------------------------ actuation
     def _set_payload(self) -> None:
@@ -218,9 +231,15 @@ class ExcavatorWorld:
         self.model.body_inertia[self._payload] = mass * 4e-4  # ~ a 5 cm lump [kg m²]
 
     def _set_soil_force(self, force_n: float, direction: FloatArray) -> None:
-        limits = np.maximum(force_n * np.maximum(np.abs(direction), 0.1), 1e-9)
-        self.model.actuator_forcerange[self._soil_act, 0] = -limits
-        self.model.actuator_forcerange[self._soil_act, 1] = limits
+        """Dry-friction limits from the earthmoving force ``force_n``.
+
+        At the edge, shared along its direction of travel; and the same force on the
+        bucket's lever against turning the buried bucket (with its edge held, the arm
+        could otherwise swivel the bucket about it).
+        """
+        self.model.tendon_frictionloss[self._soil_tendon] = force_n * np.maximum(
+            np.abs(direction), 0.1)
+        self.model.dof_frictionloss[self._bucket_dof] = force_n * self._bucket_lever
 
     def apply(self, command: FloatArray) -> State:
         """Apply joystick ``command`` (4 axes in [-1, 1]) for one control period."""
@@ -240,21 +259,21 @@ class ExcavatorWorld:
         depth = soil.depth_at(center0, lateral0)
         force = 0.0
         if depth > 0.0:
-            force = self.fee.force(depth, self._rake(tip_dir0, edge_vel, center0))
-            speed = float(np.linalg.norm(edge_vel))
-            direction = edge_vel / speed if speed > 1e-6 else np.ones(3) / math.sqrt(3)
-        else:
-            direction = np.zeros(3)
-        self._set_soil_force(force, direction)
+            target = self.fee.force(depth, self._rake(tip_dir0, edge_vel))
+            # soil resistance builds up and relaxes over SOIL_FORCE_TAU_S, not at once
+            force = self._soil_force + self._force_alpha * (target - self._soil_force)
+        self._soil_force = force
+        self._set_soil_force(force, self._travel)
         self._set_payload()
 
         mujoco.mj_step(m, d, nstep=self.frame_skip)
         q = d.qpos[self._qadr]
-        d.act[:] = np.clip(d.act, q - h.windup, q + h.windup)
+        np.clip(d.act, q - h.windup, q + h.windup, out=d.act)
 
         self._edge = edge = self._edge_pose()
         center1, lateral1 = edge[0], edge[1]
-        self._edge_velocity = (center1 - center0) / self.dt
+        self._edge_velocity += self._force_alpha * ((center1 - center0) / self.dt -
+                                                    self._edge_velocity)
         room = max(self.config.soil.bucket_capacity_m3 - self.bucket_m3, 0.0)
         move = center1 - center0
         feeding = float(move @ edge[3]) > 0.0 or float(move @ edge[2]) > 0.0
@@ -280,8 +299,8 @@ class ExcavatorWorld:
                 self.lost_m3 += to_lost
         if self.bucket_m3 < 1e-12:
             self.bucket_m3 = 0.0
-        window = soil._window(np.array([center0[0], center1[0]]),
-                              np.array([center0[1], center1[1]]), margin=3)
+        window = soil.window(min(center0[0], center1[0]), max(center0[0], center1[0]),
+                             min(center0[1], center1[1]), max(center0[1], center1[1]), margin=3)
         soil.relax(window if cut > 0 else None)
 
         torque = d.actuator_force[self._servo] + d.actuator_force[self._ff]

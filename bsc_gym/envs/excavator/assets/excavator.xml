@@ -37,7 +37,10 @@
   <worldbody>
     <light pos="0.3 -0.6 1.6" dir="-0.1 0.4 -1" directional="true"/>
     <camera name="overview" pos="1.05 -0.62 0.62" xyaxes="0.737 0.676 0 -0.323 0.352 0.878" fovy="50"/>
-    <site name="world_ref" pos="0 0 0" size="0.001"/>
+    <!-- Far anchors of the soil-resistance tendons (see <tendon>). -->
+    <site name="anchor_x" pos="-100 0 0" size="0.001"/>
+    <site name="anchor_y" pos="0 -100 0" size="0.001"/>
+    <site name="anchor_z" pos="0 0 -100" size="0.001"/>
 
     <!-- Ground with a hole for the trench container: interior x [0.30, 0.70],
          y [-0.15, 0.15], floor at z = -0.15. Boxes, not a plane (a plane would hide
@@ -100,6 +103,17 @@
     </body>
   </worldbody>
 
+  <tendon>
+    <!-- Soil resistance at the cutting edge: dry friction (a constraint, rate-independent)
+         on three tendons from the edge to anchors 100 m away along -x, -y, -z, whose
+         length rates are the edge's velocity along x, y, z (within 0.7 %). Their
+         friction loss is set every control step from the Fundamental Earthmoving
+         Equation, zero when the edge is out of the soil. -->
+    <spatial name="soil_x" frictionloss="0" solreffriction="0.004 1" solimpfriction="0.99 0.999 0.001"><site site="anchor_x"/><site site="tip"/></spatial>
+    <spatial name="soil_y" frictionloss="0" solreffriction="0.004 1" solimpfriction="0.99 0.999 0.001"><site site="anchor_y"/><site site="tip"/></spatial>
+    <spatial name="soil_z" frictionloss="0" solreffriction="0.004 1" solimpfriction="0.99 0.999 0.001"><site site="anchor_z"/><site site="tip"/></spatial>
+  </tendon>
+
   <actuator>
     <!-- Hydraulic axes: the valve command (a joint velocity [rad/s]) is integrated into a
          position target held by a stiff servo, plus a velocity feed-forward (motor
@@ -118,14 +132,5 @@
     <motor name="ff_boom" joint="boom" ctrlrange="-100 100"/>
     <motor name="ff_stick" joint="stick" ctrlrange="-100 100"/>
     <motor name="ff_bucket" joint="bucket" ctrlrange="-100 100"/>
-    <!-- Soil resistance at the cutting edge: force-limited dampers along world x, y, z
-         (site transmission relative to a world site). Force range set every control step
-         from the Fundamental Earthmoving Equation; zero when the edge is out of the soil. -->
-    <general name="soil_x" site="tip" refsite="world_ref" gear="1 0 0 0 0 0" gainprm="0"
-             biastype="affine" biasprm="0 0 -20000" ctrlrange="0 1" forcelimited="true" forcerange="-1e-9 1e-9"/>
-    <general name="soil_y" site="tip" refsite="world_ref" gear="0 1 0 0 0 0" gainprm="0"
-             biastype="affine" biasprm="0 0 -20000" ctrlrange="0 1" forcelimited="true" forcerange="-1e-9 1e-9"/>
-    <general name="soil_z" site="tip" refsite="world_ref" gear="0 0 1 0 0 0" gainprm="0"
-             biastype="affine" biasprm="0 0 -20000" ctrlrange="0 1" forcelimited="true" forcerange="-1e-9 1e-9"/>
   </actuator>
 </mujoco>

@@ -1,0 +1,130 @@
+"""Speed of bsc/ExcavatorTrenchLoad-v0, as ratios against raw physics in the same run.
+
+    python benchmarks/env_speed.py
+
+Workload: the actions of scripted dig-and-dump cycles (recorded once, replayed), so the
+soil model cuts, pours and relaxes as in real use. Reported:
+- env steps/s and the real-time factor (simulated s per wall s, one core);
+- ``env.step`` over the raw ``mj_step`` cost of the same substeps (aim <= 1.3x; Gymnasium's
+  Hopper-v5 is ~1.4x on this machine, FACTS.md);
+- the soil model's cost per step at two grid resolutions (48 x 64 and 192 x 256 cells):
+  per-step soil work touches only the cells near the bucket, so it should not grow with
+  the grid.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from bsc_gym.envs.excavator import ExcavatorConfig, ExcavatorTrenchLoadEnv
+from bsc_gym.envs.excavator.scripted import follow_plan
+from bsc_gym.envs.excavator.soil import SoilGrid
+
+SOIL_METHODS = ("depth_at", "cut", "deposit", "relax")
+
+
+def record_actions(cycles: int) -> np.ndarray:
+    """Actions of ``cycles`` scripted cycles from seed 0."""
+    env = ExcavatorTrenchLoadEnv()
+    env.reset(seed=0)
+    actions: list[np.ndarray] = []
+    original = env.step
+
+    def recording_step(action: Any) -> Any:
+        actions.append(np.array(action, dtype=np.float64))
+        return original(action)
+
+    env.step = recording_step  # type: ignore[method-assign]
+    follow_plan(env, cycles)
+    return np.array(actions)
+
+
+class SoilTimer:
+    """Accumulates the wall time spent in the soil model's per-step methods."""
+
+    def __init__(self) -> None:
+        self.seconds = 0.0
+        self._saved: dict[str, Any] = {}
+
+    def __enter__(self) -> SoilTimer:
+        for name in SOIL_METHODS:
+            fn = getattr(SoilGrid, name)
+            self._saved[name] = fn
+
+            def timed(*args: Any, _fn: Any = fn, **kwargs: Any) -> Any:
+                t0 = time.perf_counter()
+                try:
+                    return _fn(*args, **kwargs)
+                finally:
+                    self.seconds += time.perf_counter() - t0
+
+            setattr(SoilGrid, name, timed)
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        for name, fn in self._saved.items():
+            setattr(SoilGrid, name, fn)
+
+
+def replay(env: ExcavatorTrenchLoadEnv, actions: np.ndarray) -> float:
+    """Wall seconds for ``env.step`` over ``actions`` after a seeded reset."""
+    env.reset(seed=0)
+    t0 = time.perf_counter()
+    for a in actions:
+        env.step(a)
+    return time.perf_counter() - t0
+
+
+def raw_physics(env: ExcavatorTrenchLoadEnv, actions: np.ndarray) -> float:
+    """Wall seconds for the same number of ``mj_step(nstep=frame_skip)`` calls alone."""
+    env.reset(seed=0)
+    m, d, n = env.model, env.data, env.frame_skip
+    ctrl = np.zeros(m.nu)
+    t0 = time.perf_counter()
+    for a in actions:
+        ctrl[:4] = a * env.world.hydraulics.max_rate
+        d.ctrl[:] = ctrl
+        mujoco.mj_step(m, d, nstep=n)
+    return time.perf_counter() - t0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cycles", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args(argv)
+
+    actions = record_actions(args.cycles)
+    steps = len(actions)
+    env = ExcavatorTrenchLoadEnv()
+    env_s = min(replay(env, actions) for _ in range(args.repeats))
+    raw_s = min(raw_physics(env, actions) for _ in range(args.repeats))
+    per_step = env_s / steps
+    print(f"workload: {steps} steps of {args.cycles} scripted dig-and-dump cycles "
+          f"({steps * env.dt:.1f} s simulated), control {1 / env.dt:.0f} Hz, "
+          f"{env.frame_skip} physics substeps of {env.model.opt.timestep * 1e3:.0f} ms")
+    print(f"env.step: {per_step * 1e6:.0f} us -> {1 / per_step:.0f} steps/s, "
+          f"real-time factor {env.dt / per_step:.0f}x (aim >= 100x)")
+    print(f"raw mj_step x {env.frame_skip}: {raw_s / steps * 1e6:.0f} us -> env.step is "
+          f"{env_s / raw_s:.2f}x its raw physics (aim <= 1.3x)")
+
+    for shape in ((48, 64), (192, 256)):
+        grid_env = ExcavatorTrenchLoadEnv(config=ExcavatorConfig(grid_shape=shape))
+        best_soil, best_total = float("inf"), float("inf")
+        for _ in range(args.repeats):
+            with SoilTimer() as timer:
+                total = replay(grid_env, actions)
+            best_soil, best_total = min(best_soil, timer.seconds), min(best_total, total)
+        print(f"soil grid {shape[0]:3d} x {shape[1]:3d}: soil model {best_soil / steps * 1e6:5.1f}"
+              f" us/step = {best_soil / best_total:4.0%} of env.step "
+              f"({best_total / steps * 1e6:.0f} us)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
