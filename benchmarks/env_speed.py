@@ -5,11 +5,11 @@
 Workload: the actions of scripted dig-and-dump cycles (recorded once, replayed), so the
 soil model cuts, pours and relaxes as in real use. Reported:
 - env steps/s and the real-time factor (simulated s per wall s, one core);
-- ``env.step`` over the raw ``mj_step`` cost of the same substeps (aim <= 1.3x; Gymnasium's
-  Hopper-v5 is ~1.4x on this machine, FACTS.md);
-- the soil model's cost per step at two grid resolutions (48 x 64 and 192 x 256 cells):
-  per-step soil work touches only the cells near the bucket, so it should not grow with
-  the grid.
+- ``env.step`` over the raw ``mj_step`` cost of the same substeps, timed inside the very
+  same steps (aim <= 1.3x; Gymnasium's Hopper-v5 is ~1.4x on this machine, FACTS.md);
+- the soil model's cost per step at two grid resolutions (48 x 64 and 192 x 256 cells)
+  and the cells its relaxation visits: per-step soil work touches only the tiles near
+  recent changes, so it follows the disturbed area (in cells), not the container's size.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from bsc_gym.envs.excavator import ExcavatorConfig, ExcavatorTrenchLoadEnv
+from bsc_gym.envs.excavator import ExcavatorConfig, ExcavatorTrenchLoadEnv, world_mujoco
 from bsc_gym.envs.excavator.scripted import follow_plan
 from bsc_gym.envs.excavator.soil import SoilGrid
 
@@ -80,17 +80,38 @@ def replay(env: ExcavatorTrenchLoadEnv, actions: np.ndarray) -> float:
     return time.perf_counter() - t0
 
 
-def raw_physics(env: ExcavatorTrenchLoadEnv, actions: np.ndarray) -> float:
-    """Wall seconds for the same number of ``mj_step(nstep=frame_skip)`` calls alone."""
-    env.reset(seed=0)
-    m, d, n = env.model, env.data, env.frame_skip
-    ctrl = np.zeros(m.nu)
-    t0 = time.perf_counter()
-    for a in actions:
-        ctrl[:4] = a * env.world.hydraulics.max_rate
-        d.ctrl[:] = ctrl
-        mujoco.mj_step(m, d, nstep=n)
-    return time.perf_counter() - t0
+class PhysicsTimer:
+    """Accumulates the wall time of the ``mujoco.mj_step`` calls made inside env.step."""
+
+    def __init__(self) -> None:
+        self.seconds = 0.0
+
+    def __enter__(self) -> PhysicsTimer:
+        self._saved = world_mujoco.mujoco.mj_step
+        original = self._saved
+
+        def timed(*args: Any, **kwargs: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                self.seconds += time.perf_counter() - t0
+
+        world_mujoco.mujoco = _PatchedMujoco(timed)  # type: ignore[assignment]
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        world_mujoco.mujoco = mujoco
+
+
+class _PatchedMujoco:
+    """``mujoco`` with ``mj_step`` replaced, as seen from world_mujoco."""
+
+    def __init__(self, mj_step: Any) -> None:
+        self.mj_step = mj_step
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(mujoco, name)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -102,16 +123,20 @@ def main(argv: list[str] | None = None) -> int:
     actions = record_actions(args.cycles)
     steps = len(actions)
     env = ExcavatorTrenchLoadEnv()
-    env_s = min(replay(env, actions) for _ in range(args.repeats))
-    raw_s = min(raw_physics(env, actions) for _ in range(args.repeats))
-    per_step = env_s / steps
+    best_env, best_phys = float("inf"), float("inf")
+    for _ in range(args.repeats):
+        with PhysicsTimer() as physics:
+            total = replay(env, actions)
+        if total < best_env:
+            best_env, best_phys = total, physics.seconds
+    per_step = best_env / steps
     print(f"workload: {steps} steps of {args.cycles} scripted dig-and-dump cycles "
           f"({steps * env.dt:.1f} s simulated), control {1 / env.dt:.0f} Hz, "
           f"{env.frame_skip} physics substeps of {env.model.opt.timestep * 1e3:.0f} ms")
     print(f"env.step: {per_step * 1e6:.0f} us -> {1 / per_step:.0f} steps/s, "
           f"real-time factor {env.dt / per_step:.0f}x (aim >= 100x)")
-    print(f"raw mj_step x {env.frame_skip}: {raw_s / steps * 1e6:.0f} us -> env.step is "
-          f"{env_s / raw_s:.2f}x its raw physics (aim <= 1.3x)")
+    print(f"of which mj_step x {env.frame_skip}: {best_phys / steps * 1e6:.0f} us -> env.step "
+          f"is {best_env / best_phys:.2f}x its raw physics (aim <= 1.3x)")
 
     for shape in ((48, 64), (192, 256)):
         grid_env = ExcavatorTrenchLoadEnv(config=ExcavatorConfig(grid_shape=shape))
@@ -120,9 +145,17 @@ def main(argv: list[str] | None = None) -> int:
             with SoilTimer() as timer:
                 total = replay(grid_env, actions)
             best_soil, best_total = min(best_soil, timer.seconds), min(best_total, total)
+        grid_env.reset(seed=0)
+        visited = []
+        for a in actions:
+            grid_env.step(a)
+            visited.append(grid_env.world.soil.cells_relaxed)
+        cells = shape[0] * shape[1]
         print(f"soil grid {shape[0]:3d} x {shape[1]:3d}: soil model {best_soil / steps * 1e6:5.1f}"
               f" us/step = {best_soil / best_total:4.0%} of env.step "
-              f"({best_total / steps * 1e6:.0f} us)")
+              f"({best_total / steps * 1e6:.0f} us); relaxation visits "
+              f"{np.mean(visited) / 2:.0f} cells per pass = {np.mean(visited) / 2 / cells:.0%} "
+              f"of the grid")
     return 0
 
 

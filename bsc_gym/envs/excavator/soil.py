@@ -35,7 +35,7 @@ from .soil_kernels import buried_depth, cut_swept, relax_tiles
 G = 9.81  # [m/s²]
 #: A cell whose height moved less than this in a relaxation call has settled [m]; the
 #: region being relaxed shrinks to the cells that still move.
-SETTLED_M = 1e-6
+SETTLED_M = 1e-5
 #: Edge of the square tiles [cells] that track where the soil is unsettled.
 TILE = 8
 

@@ -162,6 +162,7 @@ class ExcavatorWorld:
         else:
             heights = np.full((self.grid.ny, self.grid.nx), cfg.surface_z_m)
         self.soil = SoilGrid(self.grid, cfg.soil, heights)
+        self._uploaded = -1  # a new soil: draw it afresh
         self.bucket_m3 = 0.0
         self.truck_m3 = 0.0
         self.lost_m3 = 0.0

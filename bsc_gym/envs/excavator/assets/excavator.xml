@@ -1,6 +1,7 @@
 <!--
   1/12-scale hydraulic excavator (Cat 320-class), trench container and truck container.
-  Dimensions and masses: bsc_gym/envs/excavator/params.py documents each number.
+  Dimensions and masses: the docstring of bsc_gym/envs/excavator/__init__.py documents
+  each number and where it comes from.
   Frames: x forward from the swing axis toward the trench, y left (toward the truck), z up.
   Boom, stick and bucket hinges use axis (0 -1 0) so that a positive angle raises the link.
   Collision bits: machine links contype=1 conaffinity=2, ground and truck contype=2
