@@ -13,7 +13,7 @@ from ...shared_control._checks import check_int
 from ..core import State, check_action
 from .kinematics import ArmGeometry
 from .soil import SoilConfig
-from .task import PROFILE_BINS, Plan, TaskConfig, TrenchLoadTask
+from .task import OBS_HIGH, OBS_LOW, Plan, TaskConfig, TrenchLoadTask
 from .world_mujoco import ExcavatorConfig, ExcavatorWorld
 
 
@@ -121,10 +121,8 @@ class ExcavatorTrenchLoadEnv(gym.Env):
         self.task = TrenchLoadTask(self.world.dofs, ArmGeometry.from_model(self.world.model),
                                    container_depth_m=-grid.floor_z_m, config=task)
         self.action_space: gym.spaces.Box = gym.spaces.Box(-1.0, 1.0, (4,), dtype=np.float32)
-        low = np.concatenate([[-1.1] * 4, [-3.0] * 4, [0.0], [-0.5] * PROFILE_BINS])
-        high = np.concatenate([[1.1] * 4, [3.0] * 4, [1.5], [1.5] * PROFILE_BINS])
-        self.observation_space = gym.spaces.Box(low.astype(np.float32),
-                                                high.astype(np.float32), dtype=np.float32)
+        self.observation_space = gym.spaces.Box(OBS_LOW.astype(np.float32),
+                                                OBS_HIGH.astype(np.float32), dtype=np.float32)
         self._viewer: Any = None
         self._state: State | None = None
 

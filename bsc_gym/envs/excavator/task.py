@@ -16,6 +16,9 @@ from .soil import SoilGrid
 #: Names of the plan's subgoals, in the order of one cycle.
 SUBGOALS = ("ready", "penetrate", "drag_end", "curl_lift", "swing_truck", "dump", "swing_back")
 PROFILE_BINS = 8
+#: Bounds of the observation (see the env's docstring).
+OBS_LOW = np.array([-1.1] * 4 + [-3.0] * 4 + [0.0] + [-0.5] * PROFILE_BINS)
+OBS_HIGH = np.array([1.1] * 4 + [3.0] * 4 + [1.5] + [1.5] * PROFILE_BINS)
 
 
 @dataclass(frozen=True)
@@ -140,13 +143,10 @@ class TrenchLoadTask:
     # -------------------------------------------------------------- observation
     def observation(self, state: State, soil: SoilGrid) -> FloatArray:
         """``[q_norm (4), qd_norm (4), fill (1), trench depth profile (8)]`` (float32)."""
-        q = self.dofs.normalize(state.q)
-        qd = self.dofs.normalize_rate(state.qd)
-        profile = (0.0 - soil.profile(PROFILE_BINS, 0.5 * soil.config.bucket_width_m)) / \
-            self.depth
-        obs = np.concatenate([np.clip(q, -1.1, 1.1), np.clip(qd, -3.0, 3.0),
-                              [min(state.sensors["fill"], 1.5)], np.clip(profile, -0.5, 1.5)])
-        return obs.astype(np.float32)
+        profile = soil.profile(PROFILE_BINS, 0.5 * soil.config.bucket_width_m)
+        obs = np.concatenate([self.dofs.normalize(state.q), self.dofs.normalize_rate(state.qd),
+                              (state.sensors["fill"],), profile * (-1.0 / self.depth)])
+        return np.clip(obs, OBS_LOW, OBS_HIGH).astype(np.float32)
 
     # -------------------------------------------------------------- step bookkeeping
     def update(self, state: State, dt: float) -> tuple[float, dict[str, float], list[str]]:
