@@ -46,7 +46,7 @@ class ExcavatorTrenchLoadEnv(gym.Env):
     ``Box(-1, 1, (4,), float32)``: the four joystick axes above.
 
     ## Observation Space
-    ``Box((17,), float32)``, what an operator perceives:
+    ``Box((19,), float32)``, what an operator perceives:
 
     | index | meaning                                                       | range      |
     |-------|---------------------------------------------------------------|------------|
@@ -55,6 +55,8 @@ class ExcavatorTrenchLoadEnv(gym.Env):
     | 8     | bucket fill estimate (content / heaped capacity)              | [0, 1.5]   |
     | 9-16  | trench depth below ground along x (8 bins over the container, | [-0.5, 1.5] |
     |       | the bucket-wide strip on its centre line) / container depth   |            |
+    | 17    | hazard in the swing path (1) or not (0)                       | {0, 1}     |
+    | 18    | its swing angle, normalized like joint 0 (0 when absent)      | [-1.1, 1.1] |
 
     ## Rewards
     ``10 * kg delivered to the truck + 1 * change of bucket content (kg; potential-based
@@ -74,10 +76,17 @@ class ExcavatorTrenchLoadEnv(gym.Env):
     ## Info
     ``q`` (normalized joints, the subgoal space), ``qd`` (normalized rates), ``t`` [s],
     ``command`` (the clipped action applied), ``clipped`` (components clipped this step),
-    ``events`` (``dig``, ``dump``, ``cycle_complete``, ``spill``, ``stall``), ``metrics``
-    (``truck_load_kg``, ``completed_cycles``, ``cycle_times_s``, ``mass_per_cycle_kg``,
-    ``lost_kg``, ``redeposited_kg``, ``bucket_kg``, ``clipped_actions``,
-    ``stall_time_s``, ``mass_error_kg``), the ``reward_*`` terms.
+    ``events`` (``dig``, ``dump``, ``cycle_complete``, ``spill``, ``stall``, ``hazard``,
+    ``hazard_contact``), ``metrics`` (``truck_load_kg``, ``completed_cycles``,
+    ``cycle_times_s``, ``mass_per_cycle_kg``, ``lost_kg``, ``redeposited_kg``,
+    ``bucket_kg``, ``clipped_actions``, ``stall_time_s``, ``mass_error_kg``,
+    ``hazard_contacts``, ``hazard_contact_s``), the ``reward_*`` terms.
+
+    ## Hazard
+    With ``task=TaskConfig(hazard=True)`` an obstacle enters the swing path between
+    trench and truck once per episode (time and angle from the reset seed) for 10 s; the
+    cutting edge entering its angular band counts a contact. The "unexpected action" an
+    operator takes to avoid it is what conflict-aware blending must yield to.
 
     ## Shared control
     The subgoal space is ``info["q"]``; :meth:`plan` gives the ground-truth subgoals
@@ -119,7 +128,8 @@ class ExcavatorTrenchLoadEnv(gym.Env):
         self.camera = camera
         grid = self.world.grid
         self.task = TrenchLoadTask(self.world.dofs, ArmGeometry.from_model(self.world.model),
-                                   container_depth_m=-grid.floor_z_m, config=task)
+                                   container_depth_m=-grid.floor_z_m, config=task,
+                                   truck_box=self.world.truck_box)
         self.action_space: gym.spaces.Box = gym.spaces.Box(-1.0, 1.0, (4,), dtype=np.float32)
         self.observation_space = gym.spaces.Box(OBS_LOW.astype(np.float32),
                                                 OBS_HIGH.astype(np.float32), dtype=np.float32)
@@ -160,7 +170,7 @@ class ExcavatorTrenchLoadEnv(gym.Env):
             check_int("options['cycles']", cycles, low=1)
         world_seed = int(self.np_random.integers(2**31))
         state = self.world.reset(seed=world_seed, options={"soil": options.get("soil")})
-        self.task.reset_episode(cycles)
+        self.task.reset_episode(cycles, self.np_random)
         self._state = state
         return self._observe(state), self._info(state, [], {}, 0)
 
@@ -196,10 +206,15 @@ class ExcavatorTrenchLoadEnv(gym.Env):
         info.update(terms)
         return info
 
-    def plan(self) -> Plan:
-        """Ground-truth subgoals for the current soil: for human models only."""
-        assert self.world.soil is not None, "reset() first"
-        return self.task.plan(self.world.soil)
+    def plan(self, cut_depth_m: float | None = None) -> Plan:
+        """Ground-truth subgoals for the current soil: for human models only.
+
+        ``cut_depth_m`` is how deep below the surface the operator means to cut
+        (default ``TaskConfig.cut_depth_m``).
+        """
+        if self.world.soil is None:
+            raise RuntimeError("ExcavatorTrenchLoadEnv: call reset() before plan()")
+        return self.task.plan(self.world.soil, cut_depth_m)
 
     def soil_state(self) -> dict[str, Any]:
         """Saved soil, for ``reset(options={"soil": ...})`` (resume a session)."""

@@ -17,8 +17,8 @@ from .soil import SoilGrid
 SUBGOALS = ("ready", "penetrate", "drag_end", "curl_lift", "swing_truck", "dump", "swing_back")
 PROFILE_BINS = 8
 #: Bounds of the observation (see the env's docstring).
-OBS_LOW = np.array([-1.1] * 4 + [-3.0] * 4 + [0.0] + [-0.5] * PROFILE_BINS)
-OBS_HIGH = np.array([1.1] * 4 + [3.0] * 4 + [1.5] + [1.5] * PROFILE_BINS)
+OBS_LOW = np.array([-1.1] * 4 + [-3.0] * 4 + [0.0] + [-0.5] * PROFILE_BINS + [0.0, -1.1])
+OBS_HIGH = np.array([1.1] * 4 + [3.0] * 4 + [1.5] + [1.5] * PROFILE_BINS + [1.0, 1.1])
 
 
 @dataclass(frozen=True)
@@ -26,7 +26,8 @@ class TaskConfig:
     """Task parameters (units in the names).
 
     Attributes:
-        dump_quiet_s: a dump ends after this long without flow into the truck.
+        dump_quiet_s: a dump ends after this long without flow into the truck, once the
+            bucket is empty or has left the truck (two pours of one bucket are one dump).
         min_cycle_kg: a dump counts as a cycle when it delivered at least this much.
         reward_delivery_per_kg: reward per kg that lands in the truck.
         reward_fill_per_kg: potential-based shaping on the bucket content.
@@ -36,6 +37,13 @@ class TaskConfig:
         drag_radius_m: where the plan's drag ends.
         cut_depth_m: how deep below the local surface the plan cuts.
         truck_swing_rad: swing angle of the truck.
+        hazard: an obstacle (say, a person) enters the swing path between trench and
+            truck once per episode, at a random time; it is visible in the observation
+            and the arm must not sweep through it.
+        hazard_start_s: range of its appearance time [s].
+        hazard_duration_s: how long it stays [s].
+        hazard_swing_rad: range of its swing angle [rad].
+        hazard_half_width_rad: angular half width of the region it blocks [rad].
     """
 
     dump_quiet_s: float = 0.5
@@ -48,6 +56,11 @@ class TaskConfig:
     drag_radius_m: float = 0.40
     cut_depth_m: float = 0.04
     truck_swing_rad: float = math.pi / 2
+    hazard: bool = False
+    hazard_start_s: tuple[float, float] = (10.0, 60.0)
+    hazard_duration_s: float = 10.0
+    hazard_swing_rad: tuple[float, float] = (0.5, 1.1)
+    hazard_half_width_rad: float = 0.12
 
     def __post_init__(self) -> None:
         check_real("dump_quiet_s", self.dump_quiet_s, low=0.0, low_open=True)
@@ -56,6 +69,13 @@ class TaskConfig:
                      "reward_stall_per_s"):
             check_real(name, getattr(self, name), low=0.0)
         check_real("cut_depth_m", self.cut_depth_m, low=0.0, high=0.1)
+        for name in ("hazard_start_s", "hazard_swing_rad"):
+            lo, hi = getattr(self, name)
+            if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo <= hi):
+                raise ValueError(f"{name}: expected a range (low, high) with 0 <= low <= high, "
+                                 f"got {getattr(self, name)}")
+        check_real("hazard_duration_s", self.hazard_duration_s, low=0.0, low_open=True)
+        check_real("hazard_half_width_rad", self.hazard_half_width_rad, low=0.0, low_open=True)
 
 
 @dataclass(frozen=True)
@@ -89,6 +109,8 @@ class Metrics:
     clipped_actions: int = 0
     stall_time_s: float = 0.0
     mass_error_kg: float = 0.0
+    hazard_contacts: int = 0
+    hazard_contact_s: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
         """Copy for ``info["metrics"]``."""
@@ -103,6 +125,8 @@ class Metrics:
             "clipped_actions": self.clipped_actions,
             "stall_time_s": self.stall_time_s,
             "mass_error_kg": self.mass_error_kg,
+            "hazard_contacts": self.hazard_contacts,
+            "hazard_contact_s": self.hazard_contact_s,
         }
 
 
@@ -117,17 +141,34 @@ class TrenchLoadTask:
     """
 
     def __init__(self, dofs: DofSet, geometry: ArmGeometry, container_depth_m: float,
-                 config: TaskConfig | None = None) -> None:
+                 config: TaskConfig | None = None,
+                 truck_box: tuple[float, float, float, float] = (-0.14, 0.14, 0.41, 0.69)
+                 ) -> None:
         self.dofs = dofs
+        self.truck_box = truck_box
         self.geometry = geometry
         self.depth = container_depth_m
         self.config = config if config is not None else TaskConfig()
         self.cycles_limit: int | None = None
         self.reset_episode(None)
 
-    def reset_episode(self, cycles: int | None) -> None:
-        """Clear the metrics; end the episode after ``cycles`` cycles if given."""
+    def reset_episode(self, cycles: int | None,
+                      rng: np.random.Generator | None = None) -> None:
+        """Clear the metrics; end the episode after ``cycles`` cycles if given.
+
+        ``rng`` draws the hazard's time and place (when the hazard is on).
+        """
         self.cycles_limit = cycles
+        cfg = self.config
+        rng = rng if rng is not None else np.random.default_rng(0)
+        self.hazard_window = (math.inf, math.inf)
+        self.hazard_angle = 0.0
+        if cfg.hazard:
+            start = float(rng.uniform(*cfg.hazard_start_s))
+            self.hazard_window = (start, start + cfg.hazard_duration_s)
+            self.hazard_angle = float(rng.uniform(*cfg.hazard_swing_rad))
+        self._touching = False
+        self._hazard_seen = False
         self.metrics = Metrics()
         self._last_cycle_end = 0.0
         self._dumping = False
@@ -142,10 +183,15 @@ class TrenchLoadTask:
 
     # -------------------------------------------------------------- observation
     def observation(self, state: State, soil: SoilGrid) -> FloatArray:
-        """``[q_norm (4), qd_norm (4), fill (1), trench depth profile (8)]`` (float32)."""
+        """``[q_norm, qd_norm, fill, depth profile (8), hazard flag, hazard angle]``."""
         profile = soil.profile(PROFILE_BINS, 0.5 * soil.config.bucket_width_m)
+        visible = self.hazard_visible(state.t)
+        swing = self.dofs.dofs[0]
+        angle = (2 * (self.hazard_angle - swing.low) / (swing.high - swing.low) - 1
+                 if visible else 0.0)
         obs = np.concatenate([self.dofs.normalize(state.q), self.dofs.normalize_rate(state.qd),
-                              (state.sensors["fill"],), profile * (-1.0 / self.depth)])
+                              (state.sensors["fill"],), profile * (-1.0 / self.depth),
+                              (float(visible), angle)])
         return np.clip(obs, OBS_LOW, OBS_HIGH).astype(np.float32)
 
     # -------------------------------------------------------------- step bookkeeping
@@ -175,7 +221,10 @@ class TrenchLoadTask:
             self._last_flow_t = state.t
         elif self._dumping:
             self._quiet += dt
-            if self._quiet >= cfg.dump_quiet_s or s["bucket_kg"] <= 0.0:
+            tip = s["tip_pos"]
+            x0, x1, y0, y1 = self.truck_box
+            away = not (x0 - 0.05 <= tip[0] <= x1 + 0.05 and y0 - 0.05 <= tip[1] <= y1 + 0.05)
+            if self._quiet >= cfg.dump_quiet_s and (away or s["bucket_kg"] <= 0.0):
                 self._dumping = False
                 if self._dump_kg >= cfg.min_cycle_kg:
                     events.append("cycle_complete")
@@ -183,6 +232,22 @@ class TrenchLoadTask:
                     met.cycle_times_s.append(self._last_flow_t - self._last_cycle_end)
                     met.mass_per_cycle_kg.append(self._dump_kg)
                     self._last_cycle_end = self._last_flow_t
+
+        if self.hazard_visible(state.t):
+            if not self._hazard_seen:
+                events.append("hazard")
+                self._hazard_seen = True
+            tip = s["tip_pos"]
+            touching = abs(math.atan2(tip[1], tip[0]) - self.hazard_angle) <= \
+                cfg.hazard_half_width_rad
+            if touching and not self._touching:
+                events.append("hazard_contact")
+                met.hazard_contacts += 1
+            if touching:
+                met.hazard_contact_s += dt
+            self._touching = touching
+        else:
+            self._touching = False
 
         delivered = s["to_truck_kg"]
         lost = s["to_lost_kg"]
@@ -202,6 +267,10 @@ class TrenchLoadTask:
                              - s["total_kg"])
         return float(sum(terms.values())), terms, events
 
+    def hazard_visible(self, t: float) -> bool:
+        """Whether the hazard is in the swing path at time ``t``."""
+        return self.hazard_window[0] <= t < self.hazard_window[1]
+
     @property
     def done(self) -> bool:
         """Whether the requested number of cycles is complete."""
@@ -209,13 +278,16 @@ class TrenchLoadTask:
             self.metrics.completed_cycles >= self.cycles_limit
 
     # -------------------------------------------------------------- the plan
-    def plan(self, soil: SoilGrid) -> Plan:
+    def plan(self, soil: SoilGrid, cut_depth_m: float | None = None) -> Plan:
         """Ground-truth subgoals for the current soil (human models only).
 
         Penetration and drag-end depths follow the soil surface under the edge, so the
-        subgoals deepen as the trench does.
+        subgoals deepen as the trench does; ``cut_depth_m`` (default from the config) is
+        how deep below that surface the operator means to cut.
         """
         cfg, geo = self.config, self.geometry
+        cut = cfg.cut_depth_m if cut_depth_m is None else check_real(
+            "cut_depth_m", cut_depth_m, low=0.0, high=0.1)
         floor = soil.spec.floor_z_m + 0.012
 
         def surface(radius: float) -> float:
@@ -223,8 +295,8 @@ class TrenchLoadTask:
             rows = np.abs(soil.y) <= 0.5 * soil.config.bucket_width_m
             return float(soil.h[np.ix_(rows, cols)].mean())
 
-        z_pen = max(surface(cfg.pen_radius_m) - cfg.cut_depth_m, floor)
-        z_drag = max(surface(cfg.drag_radius_m) - cfg.cut_depth_m, floor)
+        z_pen = max(surface(cfg.pen_radius_m) - cut, floor)
+        z_drag = max(surface(cfg.drag_radius_m) - cut, floor)
         ready_z = max(surface(cfg.pen_radius_m), 0.0) + 0.06
         sw = cfg.truck_swing_rad
         poses = [

@@ -20,11 +20,14 @@ class Demonstration:
         q: ``(K, m)`` configurations, each DOF normalized to [-1, 1] (SPEC conventions).
         u: ``(K, m_u)`` operator inputs (joystick axes in [-1, 1]), or ``None`` when the
             inputs were not recorded (learning then falls back to joint velocities).
+        events: ``K`` strings, the task events of each sample joined by ``;`` (empty
+            when none), or ``None``.
     """
 
     t: FloatArray
     q: FloatArray
     u: FloatArray | None = None
+    events: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         t = as_array("t", self.t, ndim=1)
@@ -45,6 +48,11 @@ class Demonstration:
         if self.u is not None:
             u = as_array("u", self.u, shape=(t.size, None))
             object.__setattr__(self, "u", u)
+        if self.events is not None:
+            events = tuple(self.events)
+            if len(events) != t.size or not all(isinstance(e, str) for e in events):
+                raise ValueError(f"events: expected {t.size} strings, got {len(events)} items")
+            object.__setattr__(self, "events", events)
 
     def __len__(self) -> int:
         return int(self.t.size)
@@ -66,7 +74,10 @@ class Demonstration:
         cols.update({f"q{j}": self.q[:, j] for j in range(self.q.shape[1])})
         if self.u is not None:
             cols.update({f"u{j}": self.u[:, j] for j in range(self.u.shape[1])})
-        return pd.DataFrame(cols)
+        frame = pd.DataFrame(cols)
+        if self.events is not None:
+            frame["events"] = list(self.events)
+        return frame
 
     @classmethod
     def from_frame(cls, frame: Any, source: str = "frame") -> Demonstration:
@@ -83,6 +94,7 @@ class Demonstration:
                 t=frame["t"].to_numpy(dtype=np.float64),
                 q=frame[q_cols].to_numpy(dtype=np.float64),
                 u=frame[u_cols].to_numpy(dtype=np.float64) if u_cols else None,
+                events=tuple(str(e) for e in frame["events"]) if "events" in columns else None,
             )
         except (TypeError, ValueError) as exc:
             raise ValueError(f"{source}: {exc}") from exc

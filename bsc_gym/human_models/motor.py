@@ -1,0 +1,283 @@
+"""Motor filters: small, separately testable stages between intention and joystick.
+
+A scripted operator computes the command it *means* (from its planner) and passes it
+through a chain of these filters. Each filter has unit-annotated parameters, is reset
+with the operator's random generator, the control period and the number of axes, and
+maps a command in [-1, 1]^m to another.
+
+Value ranges used by the presets (sources):
+- reaction delay 0.2-0.5 s; refractory period of intermittent corrections 250 / 350 /
+  550 ms for zero-, first- and second-order controlled systems (van de Kamp et al. 2013,
+  PLoS Comput Biol 9(1):e1002843), 260-310 ms in pursuit tracking (Gawthrop, Loram,
+  Lakie & Gollee 2011, Biol Cybern 104:31-51); a joystick commanding joint velocity is
+  first order: ~350 ms;
+- signal-dependent motor noise ``u (1 + sigma eps)`` (Harris & Wolpert 1998, Nature
+  394:780; Todorov 2005), sigma 0.05 (skilled) to 0.3 (novice);
+- shared-autonomy synthetic pilots: *laggy* repeats its last action with p = 0.8,
+  *noisy* takes a random action with p = 0.15-0.5 (Reddy, Dragan & Levine 2018;
+  Schaff & Walter 2020).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from ..shared_control._checks import FloatArray, check_int, check_real
+
+
+class MotorFilter(Protocol):
+    """One stage of the motor chain."""
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:
+        """Start afresh (control period ``dt`` [s], ``dim`` axes)."""
+        ...
+
+    def __call__(self, u: FloatArray) -> FloatArray:
+        """Filter one command."""
+        ...
+
+
+@dataclass
+class ReactionDelay:
+    """The command reaches the stick ``delay_s`` late (0.2-0.5 s)."""
+
+    delay_s: float = 0.3
+    _buffer: deque = field(default_factory=deque, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        check_real("delay_s", self.delay_s, low=0.0, high=5.0)
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
+        steps = int(round(self.delay_s / dt))
+        self._buffer = deque([np.zeros(dim) for _ in range(steps)])
+
+    def __call__(self, u: FloatArray) -> FloatArray:  # noqa: D102
+        self._buffer.append(np.array(u, dtype=np.float64))
+        return self._buffer.popleft()
+
+
+@dataclass
+class IntermittentCorrection:
+    """Event-driven (intermittent) control with a refractory period.
+
+    The held command changes only when the intended one differs by more than
+    ``threshold`` and ``refractory_s`` has passed since the last change.
+    """
+
+    refractory_s: float = 0.35
+    threshold: float = 0.15
+    _held: FloatArray = field(default_factory=lambda: np.zeros(0), init=False, repr=False)
+    _since: float = field(default=math.inf, init=False, repr=False)
+    _dt: float = field(default=0.05, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        check_real("refractory_s", self.refractory_s, low=0.0, high=5.0)
+        check_real("threshold", self.threshold, low=0.0, high=2.0)
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
+        self._held, self._since, self._dt = np.zeros(dim), math.inf, dt
+
+    def __call__(self, u: FloatArray) -> FloatArray:  # noqa: D102
+        self._since += self._dt
+        if self._since >= self.refractory_s - 1e-9 and \
+                float(np.max(np.abs(u - self._held))) > self.threshold:
+            self._held = np.array(u, dtype=np.float64)
+            self._since = 0.0
+        return self._held.copy()
+
+
+@dataclass
+class AxisLimit:
+    """Moves at most ``max_axes`` axes at once, the ones with the largest deflection."""
+
+    max_axes: int = 1
+
+    def __post_init__(self) -> None:
+        check_int("max_axes", self.max_axes, low=1)
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
+        pass
+
+    def __call__(self, u: FloatArray) -> FloatArray:  # noqa: D102
+        if np.count_nonzero(u) <= self.max_axes:
+            return np.array(u, dtype=np.float64)
+        keep = np.argsort(-np.abs(u), kind="stable")[: self.max_axes]
+        out = np.zeros_like(u, dtype=np.float64)
+        out[keep] = u[keep]
+        return out
+
+
+@dataclass
+class Quantize:
+    """Deflection in steps of ``step`` (1.0: bang-bang); below ``threshold``: none."""
+
+    step: float = 1.0
+    threshold: float = 0.3
+
+    def __post_init__(self) -> None:
+        check_real("step", self.step, low=0.0, high=1.0, low_open=True)
+        check_real("threshold", self.threshold, low=0.0, high=1.0)
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
+        pass
+
+    def __call__(self, u: FloatArray) -> FloatArray:  # noqa: D102
+        mag = np.abs(u)
+        levels = np.minimum(np.ceil(mag / self.step - 1e-9) * self.step, 1.0)
+        return np.where(mag > self.threshold, np.sign(u) * levels, 0.0)
+
+
+@dataclass
+class DeadZone:
+    """Deflections smaller than ``width`` are not made."""
+
+    width: float = 0.05
+
+    def __post_init__(self) -> None:
+        check_real("width", self.width, low=0.0, high=1.0)
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
+        pass
+
+    def __call__(self, u: FloatArray) -> FloatArray:  # noqa: D102
+        return np.where(np.abs(u) < self.width, 0.0, u)
+
+
+@dataclass
+class Gain:
+    """Scales the deflection by ``gain`` (clipped to [-1, 1])."""
+
+    gain: float = 1.0
+
+    def __post_init__(self) -> None:
+        check_real("gain", self.gain, low=0.0)
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
+        pass
+
+    def __call__(self, u: FloatArray) -> FloatArray:  # noqa: D102
+        return np.clip(self.gain * np.asarray(u, dtype=np.float64), -1.0, 1.0)
+
+
+@dataclass
+class MotorNoise:
+    """Signal-dependent noise ``u (1 + sigma eps)``, eps ~ N(0, 1) per axis."""
+
+    sigma: float = 0.1
+    _rng: np.random.Generator | None = field(default=None, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        check_real("sigma", self.sigma, low=0.0, high=2.0)
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
+        self._rng = rng
+
+    def __call__(self, u: FloatArray) -> FloatArray:  # noqa: D102
+        assert self._rng is not None, "reset() first"
+        eps = self._rng.standard_normal(np.shape(u))
+        return np.clip(u * (1.0 + self.sigma * eps), -1.0, 1.0)
+
+
+@dataclass
+class WrongDirection:
+    """Now and then pushes the main axis the wrong way, then corrects.
+
+    Episodes start at ``rate_per_s`` while an axis is moving and last ``duration_s``
+    (about a reaction time: the time to notice).
+    """
+
+    rate_per_s: float = 0.02
+    duration_s: float = 0.4
+    _rng: np.random.Generator | None = field(default=None, init=False, repr=False)
+    _left: float = field(default=0.0, init=False, repr=False)
+    _axis: int = field(default=-1, init=False, repr=False)
+    _dt: float = field(default=0.05, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        check_real("rate_per_s", self.rate_per_s, low=0.0)
+        check_real("duration_s", self.duration_s, low=0.0)
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
+        self._rng, self._left, self._axis, self._dt = rng, 0.0, -1, dt
+
+    @property
+    def active(self) -> bool:
+        """Whether a wrong-direction episode is under way."""
+        return self._left > 0.0
+
+    def __call__(self, u: FloatArray) -> FloatArray:  # noqa: D102
+        assert self._rng is not None, "reset() first"
+        out = np.array(u, dtype=np.float64)
+        if self._left <= 0.0 and np.any(out != 0.0):
+            if self._rng.random() < 1.0 - math.exp(-self.rate_per_s * self._dt):
+                self._left = self.duration_s
+                self._axis = int(np.argmax(np.abs(out)))
+        if self._left > 0.0:
+            self._left -= self._dt
+            out[self._axis] = -out[self._axis]
+        return out
+
+
+@dataclass
+class Laggy:
+    """Repeats its previous output with probability ``p`` (Reddy et al. 2018: 0.8)."""
+
+    p: float = 0.8
+    _rng: np.random.Generator | None = field(default=None, init=False, repr=False)
+    _last: FloatArray = field(default_factory=lambda: np.zeros(0), init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        check_real("p", self.p, low=0.0, high=1.0)
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
+        self._rng, self._last = rng, np.zeros(dim)
+
+    def __call__(self, u: FloatArray) -> FloatArray:  # noqa: D102
+        assert self._rng is not None, "reset() first"
+        if self._rng.random() >= self.p:
+            self._last = np.array(u, dtype=np.float64)
+        return self._last.copy()
+
+
+@dataclass
+class Noisy:
+    """Takes a uniformly random action with probability ``p`` (0.15-0.5 in the literature)."""
+
+    p: float = 0.3
+    _rng: np.random.Generator | None = field(default=None, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        check_real("p", self.p, low=0.0, high=1.0)
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
+        self._rng = rng
+
+    def __call__(self, u: FloatArray) -> FloatArray:  # noqa: D102
+        assert self._rng is not None, "reset() first"
+        if self._rng.random() < self.p:
+            return self._rng.uniform(-1.0, 1.0, np.shape(u))
+        return np.array(u, dtype=np.float64)
+
+
+class MotorChain:
+    """Applies filters in order."""
+
+    def __init__(self, filters: list[MotorFilter]) -> None:
+        self.filters = list(filters)
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:
+        """Reset every stage."""
+        for f in self.filters:
+            f.reset(rng, dt, dim)
+
+    def __call__(self, u: FloatArray) -> FloatArray:
+        """Filter one command through all stages."""
+        out = np.asarray(u, dtype=np.float64)
+        for f in self.filters:
+            out = f(out)
+        return np.clip(out, -1.0, 1.0)

@@ -1,0 +1,274 @@
+"""Scripted operators: a planner plus a chain of motor filters, with hazard avoidance."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..shared_control._checks import check_int, check_real
+from .motor import (
+    AxisLimit,
+    DeadZone,
+    IntermittentCorrection,
+    Laggy,
+    MotorChain,
+    MotorFilter,
+    MotorNoise,
+    Noisy,
+    Quantize,
+    ReactionDelay,
+    WrongDirection,
+)
+from .planner import PlanFollower, PlannerTraits
+
+#: Indices of the excavator observation the operator reads (see the env's docstring).
+Q_SLICE = slice(0, 4)
+QD_SLICE = slice(4, 8)
+HAZARD_FLAG, HAZARD_ANGLE = 17, 18
+#: Excavator joint motion at full rate in normalized units per second (rate x 2 / range:
+#: swing 1.0 rad/s over 3.2 rad, boom 0.5 over 1.8, stick 0.7 over 2.0, bucket 1.0 over
+#: 3.9): how an operator turns the motion it sees into motion of the pose it pictures.
+EXCAVATOR_RATE_TO_NORM = (0.625, 0.556, 0.7, 0.513)
+
+
+@dataclass(frozen=True)
+class OperatorTraits:
+    """Every parameter of a scripted operator (units in the names; see motor.py sources).
+
+    Attributes:
+        planner: subgoal choice and perception.
+        reaction_delay_s: delay from perception to the stick [s] (0.2-0.5).
+        refractory_s: minimum time between corrections [s] (0.25-0.55); 0 disables
+            intermittent control.
+        correction_threshold: size of a change of intent that triggers a correction.
+        max_axes: joystick axes moved at once (novices 1-2, skilled all 4).
+        quantize_step: deflection step (1.0 bang-bang, 0.5 three levels, 0 proportional).
+        dead_zone: smallest deflection made.
+        motor_noise: signal-dependent noise sigma (0.05-0.3).
+        wrong_direction_per_s: rate of pushing an axis the wrong way.
+        laggy_p: probability of repeating the last action (synthetic pilot; 0 off).
+        noisy_p: probability of a random action (synthetic pilot; 0 off).
+        hazard_response: ``"stop"`` or ``"reverse"`` the swing toward a hazard.
+        hazard_margin_rad: how close to the hazard the swing may come before reacting.
+        unstick_s: an axis it pushes that has not moved for this long is blocked (the
+            bucket caught on a wall, buried, stalled): it leaves that axis alone for as
+            long again and moves the others [s].
+        practice_cycles: time constant of the practice effect [cycles]; ``None`` off.
+            Delays, noise, hesitation, precision and perception errors approach the
+            ``skilled`` preset's values as ``1 - exp(-cycles / practice_cycles)``.
+    """
+
+    planner: PlannerTraits = field(default_factory=PlannerTraits)
+    reaction_delay_s: float = 0.2
+    refractory_s: float = 0.0
+    correction_threshold: float = 0.15
+    max_axes: int = 4
+    quantize_step: float = 0.0
+    dead_zone: float = 0.02
+    motor_noise: float = 0.05
+    wrong_direction_per_s: float = 0.0
+    laggy_p: float = 0.0
+    noisy_p: float = 0.0
+    hazard_response: str = "stop"
+    hazard_margin_rad: float = 0.35
+    unstick_s: float = 1.5
+    practice_cycles: float | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.planner, PlannerTraits):
+            raise ValueError(f"planner: expected PlannerTraits, got {type(self.planner)}")
+        check_real("reaction_delay_s", self.reaction_delay_s, low=0.0, high=3.0)
+        check_real("refractory_s", self.refractory_s, low=0.0, high=3.0)
+        check_real("correction_threshold", self.correction_threshold, low=0.0, high=2.0)
+        check_int("max_axes", self.max_axes, low=1, high=4)
+        check_real("quantize_step", self.quantize_step, low=0.0, high=1.0)
+        check_real("dead_zone", self.dead_zone, low=0.0, high=1.0)
+        check_real("motor_noise", self.motor_noise, low=0.0, high=2.0)
+        check_real("wrong_direction_per_s", self.wrong_direction_per_s, low=0.0)
+        check_real("laggy_p", self.laggy_p, low=0.0, high=1.0)
+        check_real("noisy_p", self.noisy_p, low=0.0, high=1.0)
+        if self.hazard_response not in ("stop", "reverse"):
+            raise ValueError(f"hazard_response: expected 'stop' or 'reverse', "
+                             f"got {self.hazard_response!r}")
+        check_real("hazard_margin_rad", self.hazard_margin_rad, low=0.0)
+        check_real("unstick_s", self.unstick_s, low=0.0, low_open=True)
+        if self.practice_cycles is not None:
+            check_real("practice_cycles", self.practice_cycles, low=0.0, low_open=True)
+
+    def as_dict(self) -> dict[str, Any]:
+        """Flat dict of every trait (planner traits prefixed ``planner.``)."""
+        out = {k: v for k, v in dataclasses.asdict(self).items() if k != "planner"}
+        out.update({f"planner.{k}": v for k, v in dataclasses.asdict(self.planner).items()})
+        return out
+
+
+def motor_chain(traits: OperatorTraits) -> MotorChain:
+    """The motor filters a set of traits calls for, in order."""
+    chain: list[MotorFilter] = []
+    if traits.refractory_s > 0:
+        chain.append(IntermittentCorrection(traits.refractory_s, traits.correction_threshold))
+    if traits.max_axes < 4:
+        chain.append(AxisLimit(traits.max_axes))
+    if traits.quantize_step > 0:
+        chain.append(Quantize(traits.quantize_step))
+    if traits.wrong_direction_per_s > 0:
+        chain.append(WrongDirection(traits.wrong_direction_per_s, traits.reaction_delay_s))
+    if traits.motor_noise > 0:
+        chain.append(MotorNoise(traits.motor_noise))
+    if traits.dead_zone > 0:
+        chain.append(DeadZone(traits.dead_zone))
+    if traits.reaction_delay_s > 0:
+        chain.append(ReactionDelay(traits.reaction_delay_s))
+    if traits.laggy_p > 0:
+        chain.append(Laggy(traits.laggy_p))
+    if traits.noisy_p > 0:
+        chain.append(Noisy(traits.noisy_p))
+    return MotorChain(chain)
+
+
+def practised(start: OperatorTraits, skilled: OperatorTraits, cycles: int) -> OperatorTraits:
+    """``start`` after ``cycles`` cycles of practice toward ``skilled`` (off: ``start``)."""
+    if start.practice_cycles is None or cycles <= 0:
+        return start
+    w = 1.0 - math.exp(-cycles / start.practice_cycles)
+
+    def mix(a: float, b: float) -> float:
+        return a + w * (b - a)
+
+    p0, p1 = start.planner, skilled.planner
+    planner = dataclasses.replace(
+        p0, precision=mix(p0.precision, p1.precision), target_sd=mix(p0.target_sd, p1.target_sd),
+        state_sd=mix(p0.state_sd, p1.state_sd), hesitation_s=mix(p0.hesitation_s,
+                                                                 p1.hesitation_s))
+    return dataclasses.replace(
+        start, planner=planner, reaction_delay_s=mix(start.reaction_delay_s,
+                                                     skilled.reaction_delay_s),
+        refractory_s=mix(start.refractory_s, skilled.refractory_s),
+        motor_noise=mix(start.motor_noise, skilled.motor_noise),
+        wrong_direction_per_s=mix(start.wrong_direction_per_s, skilled.wrong_direction_per_s))
+
+
+class ScriptedOperator:
+    """Planner -> intended deflection -> motor chain, plus hazard avoidance.
+
+    The operator reads its machine's pose from the observation (``obs[0:4]``, as the
+    excavator env documents), the hazard from ``obs[17:19]``, and may read the plan.
+
+    Args:
+        traits: every parameter.
+        operator_id: stable id recorded with results.
+        dt: control period [s] of the env it operates.
+        skilled: the traits practice converges to (for ``practice_cycles``).
+        swing_rad_per_unit: radians per normalized unit of the swing joint (the
+            excavator's swing range is 3.2 rad).
+        rate_to_norm: per joint, normalized units per second that ``obs[4:8] = 1``
+            stands for.
+    """
+
+    def __init__(self, traits: OperatorTraits, operator_id: str = "scripted",
+                 dt: float = 0.05, skilled: OperatorTraits | None = None,
+                 swing_rad_per_unit: float = 1.6,
+                 rate_to_norm: tuple[float, ...] = EXCAVATOR_RATE_TO_NORM) -> None:
+        self.start_traits = traits
+        self.current = traits
+        self.operator_id = operator_id
+        self.dt = check_real("dt", dt, low=0.0, low_open=True)
+        self._skilled = skilled if skilled is not None else traits
+        self.planner = PlanFollower(traits.planner)
+        self.chain = motor_chain(traits)
+        self._rng = np.random.default_rng(0)
+        self._hazard_timer = math.inf
+        self._swing_scale = check_real("swing_rad_per_unit", swing_rad_per_unit, low=0.0,
+                                       low_open=True)
+        self._rate_to_norm = np.asarray(rate_to_norm, dtype=np.float64)
+
+    def traits(self) -> dict[str, Any]:
+        """Trait values (the starting ones when practice is on)."""
+        return {"operator_id": self.operator_id, **self.start_traits.as_dict()}
+
+    def reset(self, *, seed: int | None, plan: Any) -> None:
+        """Start an episode with its own random stream."""
+        self._rng = np.random.default_rng(seed)
+        self.current = self.start_traits
+        self.planner = PlanFollower(self.current.planner)
+        self.planner.reset(self._rng, plan)
+        self.chain = motor_chain(self.current)
+        self.chain.reset(self._rng, self.dt, 4)
+        self._hazard_timer = math.inf
+        self._pushed = np.zeros(4)
+        self._stuck_s = np.zeros(4)
+        self._blocked_s = np.zeros(4)
+
+    def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        """Joystick command in [-1, 1]^4 for this step."""
+        obs = np.asarray(observation, dtype=np.float64)
+        q_seen = self.planner.perceive(obs[Q_SLICE], obs[QD_SLICE] * self._rate_to_norm)
+        intent, cycle_done = self.planner.intend(q_seen, self.dt)
+        if cycle_done and self.start_traits.practice_cycles is not None:
+            self._practise(self.planner.cycle)
+        intent = self._unstick(intent, obs[QD_SLICE])
+        u = self.chain(intent)
+        self._pushed = u
+        u = self._avoid_hazard(obs, q_seen, u)
+        return u.astype(np.float32)
+
+    def _unstick(self, intent: np.ndarray, rates: np.ndarray) -> np.ndarray:
+        """Leave alone, for a while, an axis that it pushes and that does not move."""
+        pushing = np.abs(self._pushed) > 0.3
+        still = np.abs(rates) < 0.05
+        self._stuck_s = np.where(pushing & still, self._stuck_s + self.dt, 0.0)
+        limit = self.current.unstick_s
+        newly = self._stuck_s >= limit
+        self._blocked_s = np.where(newly, limit, np.maximum(self._blocked_s - self.dt, 0.0))
+        self._stuck_s[newly] = 0.0
+        if np.any(self._blocked_s > 0.0):
+            intent = np.where(self._blocked_s > 0.0, 0.0, intent)
+        return intent
+
+    def _practise(self, cycles: int) -> None:
+        self.current = practised(self.start_traits, self._skilled, cycles)
+        self.planner.traits = self.current.planner
+        self.chain = motor_chain(self.current)
+        self.chain.reset(self._rng, self.dt, 4)
+
+    def _avoid_hazard(self, obs: np.ndarray, q_seen: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """After a reaction delay, stop (or reverse) a swing heading into a hazard."""
+        if obs.shape[0] <= HAZARD_ANGLE or obs[HAZARD_FLAG] < 0.5:
+            self._hazard_timer = math.inf
+            return u
+        gap = float(obs[HAZARD_ANGLE] - q_seen[0])  # normalized swing units
+        toward = np.sign(gap) == np.sign(u[0]) and u[0] != 0.0
+        close = abs(gap) * self._swing_scale <= self.current.hazard_margin_rad
+        if not (toward and close):
+            self._hazard_timer = math.inf if not close else self._hazard_timer
+            return u
+        if self._hazard_timer == math.inf:
+            self._hazard_timer = self.current.reaction_delay_s
+        self._hazard_timer -= self.dt
+        if self._hazard_timer > 0.0:
+            return u  # not reacted yet
+        out = u.copy()
+        out[0] = 0.0 if self.current.hazard_response == "stop" else -np.sign(gap) * 0.5
+        return out
+
+
+class NoopOperator:
+    """Gives no input at all (a baseline)."""
+
+    def __init__(self, operator_id: str = "noop") -> None:
+        self.operator_id = operator_id
+
+    def traits(self) -> dict[str, Any]:
+        """No parameters."""
+        return {"operator_id": self.operator_id}
+
+    def reset(self, *, seed: int | None, plan: Any) -> None:
+        """Nothing to reset."""
+
+    def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        """All axes at rest."""
+        return np.zeros(4, dtype=np.float32)

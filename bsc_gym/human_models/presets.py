@@ -1,0 +1,143 @@
+"""Named operators and novice populations.
+
+Presets (every field can be overridden: ``make_operator("novice", reaction_delay_s=0.5)``
+or ``planner__precision=0.1`` for a planner field):
+- ``skilled``: all axes at once, proportional, 0.2 s reaction, little noise, short
+  pauses, fine precision, cuts 4 cm deep;
+- ``novice``: one axis at a time, bang-bang, 0.4 s reaction, intermittent corrections
+  every >= 0.35 s, noisy, hesitant, coarse, cautious 2 cm cuts, occasional wrong-way
+  pushes and overshoots;
+- ``laggy`` / ``noisy``: the shared-autonomy literature's synthetic pilots on top of the
+  skilled operator (repeat the last action with p = 0.8; random action with p = 0.3);
+- ``noop``: no input.
+
+``novice_population(n, seed)`` draws per-operator traits from the distributions in
+:data:`NOVICE_DISTRIBUTIONS`, which were calibrated on unassisted runs and on the
+calibration seeds of ``benchmarks/calibrate_operators.py`` only.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from .base import Operator
+from .operator import NoopOperator, OperatorTraits, ScriptedOperator
+from .planner import PlannerTraits
+
+#: Population seeds used to calibrate the trait distributions (never for evaluation).
+CALIBRATION_POPULATION_SEEDS = (101, 102)
+#: Env reset seeds of calibration runs start here (never for evaluation).
+CALIBRATION_SEED_BASE = 5000
+#: Evaluation populations and env seeds start here (never used to calibrate).
+EVALUATION_SEED_BASE = 20_000
+
+SKILLED = OperatorTraits(
+    planner=PlannerTraits(precision=0.03, target_sd=0.01, state_sd=0.005, gain=5.0,
+                          hesitation_s=0.3, overshoot_p=0.0, dig_depth_m=0.04,
+                          anticipation_s=0.2, patience_s=10.0),
+    reaction_delay_s=0.2, refractory_s=0.0, max_axes=4, quantize_step=0.0,
+    dead_zone=0.02, motor_noise=0.05, wrong_direction_per_s=0.0,
+)
+
+NOVICE = OperatorTraits(
+    planner=PlannerTraits(precision=0.08, target_sd=0.04, state_sd=0.02, gain=3.0,
+                          hesitation_s=1.5, hesitation_cv=0.6, overshoot_p=0.3,
+                          overshoot=0.06, dig_depth_m=0.02, anticipation_s=0.2,
+                          patience_s=10.0),
+    reaction_delay_s=0.4, refractory_s=0.35, correction_threshold=0.2, max_axes=1,
+    quantize_step=0.5, dead_zone=0.05, motor_noise=0.2, wrong_direction_per_s=0.03,
+)
+
+PRESETS: dict[str, OperatorTraits | None] = {
+    "skilled": SKILLED,
+    "novice": NOVICE,
+    "laggy": dataclasses.replace(SKILLED, laggy_p=0.8),
+    "noisy": dataclasses.replace(SKILLED, noisy_p=0.3),
+    "noop": None,
+}
+
+#: Per-operator trait distributions of a novice population: (kind, a, b) with kind
+#: "uniform" (a..b), "choice" (values a with probabilities b), "lognormal" (mean a, cv b).
+NOVICE_DISTRIBUTIONS: dict[str, tuple[str, Any, Any]] = {
+    "reaction_delay_s": ("uniform", 0.25, 0.5),
+    "refractory_s": ("uniform", 0.3, 0.55),
+    "max_axes": ("choice", (1, 2), (0.6, 0.4)),
+    "quantize_step": ("choice", (0.5, 1 / 3), (0.6, 0.4)),
+    "motor_noise": ("uniform", 0.1, 0.3),
+    "wrong_direction_per_s": ("uniform", 0.01, 0.05),
+    "planner__precision": ("uniform", 0.06, 0.12),
+    "planner__target_sd": ("uniform", 0.02, 0.06),
+    "planner__state_sd": ("uniform", 0.01, 0.03),
+    "planner__hesitation_s": ("lognormal", 2.2, 0.4),
+    "planner__overshoot_p": ("uniform", 0.1, 0.4),
+    "planner__dig_depth_m": ("uniform", 0.018, 0.032),
+    "planner__anticipation_s": ("uniform", 0.1, 0.3),
+}
+
+
+def with_overrides(base: OperatorTraits, **overrides: Any) -> OperatorTraits:
+    """``base`` with fields replaced; ``planner__x`` sets the planner's field ``x``."""
+    planner_fields = {k[len("planner__"):]: v for k, v in overrides.items()
+                      if k.startswith("planner__")}
+    own = {k: v for k, v in overrides.items() if not k.startswith("planner__")}
+    known = {f.name for f in dataclasses.fields(OperatorTraits)}
+    known_planner = {f.name for f in dataclasses.fields(PlannerTraits)}
+    unknown = sorted(set(own) - known) + sorted(
+        f"planner__{k}" for k in set(planner_fields) - known_planner)
+    if unknown:
+        raise ValueError(f"overrides: unknown trait(s) {unknown}")
+    planner = dataclasses.replace(base.planner, **planner_fields)
+    return dataclasses.replace(base, planner=planner, **own)
+
+
+def make_operator(name: str, seed: int | None = None, *, dt: float = 0.05,
+                  operator_id: str | None = None, **overrides: Any) -> Operator:
+    """A preset operator (``skilled``, ``novice``, ``laggy``, ``noisy``, ``noop``).
+
+    ``seed`` only names it (its randomness comes from ``reset(seed=...)``).
+    """
+    if name not in PRESETS:
+        raise ValueError(f"name: unknown operator preset {name!r}; expected one of "
+                         f"{sorted(PRESETS)}")
+    oid = operator_id or (name if seed is None else f"{name}-{seed}")
+    base = PRESETS[name]
+    if base is None:
+        if overrides:
+            raise ValueError(f"overrides: the noop operator has no traits, got {overrides}")
+        return NoopOperator(oid)
+    return ScriptedOperator(with_overrides(base, **overrides), oid, dt=dt, skilled=SKILLED)
+
+
+def _draw(rng: np.random.Generator, spec: tuple[str, Any, Any]) -> Any:
+    kind, a, b = spec
+    if kind == "uniform":
+        return float(rng.uniform(a, b))
+    if kind == "choice":
+        return a[int(rng.choice(len(a), p=b))]
+    if kind == "lognormal":
+        sigma2 = np.log(1 + b * b)
+        return float(rng.lognormal(np.log(a) - sigma2 / 2, np.sqrt(sigma2)))
+    raise ValueError(f"distribution: unknown kind {kind!r}")
+
+
+def novice_population(n: int, seed: int, *, dt: float = 0.05,
+                      **overrides: Any) -> list[ScriptedOperator]:
+    """``n`` novices with traits drawn from :data:`NOVICE_DISTRIBUTIONS`.
+
+    Operator ``i`` is ``novice-s<seed>-<i>``; the same ``(n, seed)`` gives the same
+    people. ``overrides`` apply to all of them after drawing.
+    """
+    if n < 1:
+        raise ValueError(f"n: expected at least 1 operator, got {n}")
+    rng = np.random.default_rng(seed)
+    people = []
+    for i in range(n):
+        drawn = {k: _draw(rng, spec) for k, spec in NOVICE_DISTRIBUTIONS.items()}
+        drawn.update(overrides)
+        traits = with_overrides(NOVICE, **drawn)
+        people.append(ScriptedOperator(traits, f"novice-s{seed}-{i:02d}", dt=dt,
+                                       skilled=SKILLED))
+    return people
