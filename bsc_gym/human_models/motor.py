@@ -194,7 +194,7 @@ class WrongDirection:
     rate_per_s: float = 0.02
     duration_s: float = 0.4
     _rng: np.random.Generator | None = field(default=None, init=False, repr=False)
-    _left: float = field(default=0.0, init=False, repr=False)
+    _left: int = field(default=0, init=False, repr=False)  # steps
     _axis: int = field(default=-1, init=False, repr=False)
     _dt: float = field(default=0.05, init=False, repr=False)
 
@@ -203,22 +203,22 @@ class WrongDirection:
         check_real("duration_s", self.duration_s, low=0.0)
 
     def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
-        self._rng, self._left, self._axis, self._dt = rng, 0.0, -1, dt
+        self._rng, self._left, self._axis, self._dt = rng, 0, -1, dt
 
     @property
     def active(self) -> bool:
         """Whether a wrong-direction episode is under way."""
-        return self._left > 0.0
+        return self._left > 0
 
     def __call__(self, u: FloatArray) -> FloatArray:  # noqa: D102
         assert self._rng is not None, "reset() first"
         out = np.array(u, dtype=np.float64)
-        if self._left <= 0.0 and np.any(out != 0.0):
+        if self._left <= 0 and np.any(out != 0.0):
             if self._rng.random() < 1.0 - math.exp(-self.rate_per_s * self._dt):
-                self._left = self.duration_s
+                self._left = max(1, int(round(self.duration_s / self._dt)))
                 self._axis = int(np.argmax(np.abs(out)))
-        if self._left > 0.0:
-            self._left -= self._dt
+        if self._left > 0:
+            self._left -= 1
             out[self._axis] = -out[self._axis]
         return out
 
