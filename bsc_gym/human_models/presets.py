@@ -73,7 +73,7 @@ NOVICE_DISTRIBUTIONS: dict[str, tuple[str, Any, Any]] = {
     "planner__state_sd": ("uniform", 0.01, 0.03),
     "planner__hesitation_s": ("lognormal", 2.2, 0.4),
     "planner__overshoot_p": ("uniform", 0.1, 0.4),
-    "planner__dig_depth_m": ("uniform", 0.018, 0.032),
+    "planner__dig_depth_m": ("uniform", 0.014, 0.026),
     "planner__anticipation_s": ("uniform", 0.1, 0.3),
 }
 
