@@ -183,3 +183,56 @@ def run_toy(
         completed=operator.done,
         diagnostics=diags,
     )
+
+
+def toy_point_env(waypoints: ArrayLike, *, rate: float = 0.5, dt: float = 0.05,
+                  tol: float = 0.05, max_steps: int = 2000) -> Any:
+    """A Gymnasium env around the point robot, following DESIGN.md's info contract.
+
+    Actions are velocity commands in [-1, 1]^m (rate ``rate`` per unit); ``info`` has
+    ``q`` (the position, already normalized), ``qd``, ``t``, ``command``, ``events``
+    (``visit`` when within ``tol`` of a waypoint) and ``metrics``; ``env.unwrapped.dt``
+    is the control period. Used to test wrappers on something smaller than a task env.
+    The class is built lazily so that :mod:`bsc_gym.toy` stays importable without
+    gymnasium.
+    """
+    return _toy_env_class()(waypoints, rate=rate, dt=dt, tol=tol, max_steps=max_steps)
+
+
+def _toy_env_class() -> Any:
+    import gymnasium as gym
+
+    class _ToyPointEnv(gym.Env):
+        metadata = {"render_modes": [], "render_fps": 20}
+
+        def __init__(self, waypoints: ArrayLike, *, rate: float, dt: float, tol: float,
+                     max_steps: int) -> None:
+            self.waypoints = as_array("waypoints", waypoints, ndim=2)
+            m = self.waypoints.shape[1]
+            self.rate, self.dt, self.tol, self.max_steps = rate, dt, tol, max_steps
+            self.action_space = gym.spaces.Box(-1.0, 1.0, (m,), dtype=np.float32)
+            self.observation_space = gym.spaces.Box(-1.0, 1.0, (m,), dtype=np.float32)
+            self.x = np.zeros(m)
+
+        def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+            super().reset(seed=seed)
+            self.x = np.array(self.waypoints[0], dtype=np.float64)
+            self.t, self.k, self.visits = 0.0, 0, 0
+            return self.x.astype(np.float32), self._info(np.zeros_like(self.x), [])
+
+        def step(self, action: Any):
+            u = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+            self.x = np.clip(self.x + self.rate * self.dt * u, -1.0, 1.0)
+            self.t += self.dt
+            self.k += 1
+            near = np.max(np.abs(self.waypoints - self.x), axis=1) <= self.tol
+            events = ["visit"] if near.any() else []
+            self.visits += int(near.any())
+            return (self.x.astype(np.float32), 0.0, False, self.k >= self.max_steps,
+                    self._info(u, events))
+
+        def _info(self, u: np.ndarray, events: list[str]) -> dict[str, Any]:
+            return {"q": self.x.copy(), "qd": self.rate * u, "t": self.t, "command": u,
+                    "events": events, "metrics": {"visits": self.visits}}
+
+    return _ToyPointEnv

@@ -146,7 +146,8 @@ class BSCController:
         if n < 2:
             raise ValueError(f"model: expected at least 2 subgoals, got {n}")
         cfg = self.config
-        check_real("Q", cfg.Q, low=1.0 / n, high=1.0, low_open=True, high_open=True)
+        if cfg.transitions == "learned":
+            check_real("Q", cfg.Q, low=1.0 / n, high=1.0, low_open=True, high_open=True)
         self._visit_shape = self._visit_matrices(model)
         self._predictor = SubgoalPredictor(model.means, estm(n, cfg.q),
                                            zero_tol=cfg.zero_input_tol)

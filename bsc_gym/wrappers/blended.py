@@ -1,0 +1,94 @@
+"""Blended shared control as a Gymnasium wrapper (SPEC §2-4)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from ..envs.core import check_action
+from ..shared_control import BSCConfig, BSCController, SubgoalModel
+from ..shared_control.controller import MODES
+
+
+class BlendedSharedControl(gym.Wrapper):
+    """Blends the operator's input with automatic subgoal tracking (BSC/CA, DSC/OEM, SA).
+
+    The incoming action is the operator's input ``u_h`` (the env's device axes); the
+    outgoing action is the blended command of a :class:`BSCController`. The wrapper reads
+    the env's measured configuration ``info["q"]`` and nothing else — never the task's
+    plan — and adds to ``info``: ``u_h``, ``target``, ``p_star``, ``theta``,
+    ``authority``, ``u_auto``, ``subgoals``, ``visited``, ``in_aehr``.
+
+    Example:
+        >>> import gymnasium as gym
+        >>> from bsc_gym.shared_control import SubgoalModel
+        >>> from bsc_gym.wrappers import BlendedSharedControl
+        >>> env = gym.make("bsc_gym:bsc/ExcavatorTrenchLoad-v0")
+        >>> model = SubgoalModel.from_means([[-0.5, 0.2, 0.1, 0.0], [-0.5, -0.1, 0.2, 0.3]])
+        >>> env = BlendedSharedControl(env, model, mode="bsc")
+        >>> obs, info = env.reset(seed=0)
+        >>> obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        >>> sorted(k for k in ("target", "authority", "u_h") if k in info)
+        ['authority', 'target', 'u_h']
+
+    Args:
+        env: an env following DESIGN.md's info contract (``info["q"]`` normalized).
+        model: the learned :class:`SubgoalModel` (its ``dim`` must match the action).
+        mode: ``"manual"``, ``"bsc"`` or ``"bsc_sa"`` (overrides ``config.mode``).
+        config: controller parameters (:class:`BSCConfig`).
+    """
+
+    def __init__(self, env: gym.Env, model: SubgoalModel, mode: str | None = None,
+                 config: BSCConfig | None = None) -> None:
+        super().__init__(env)
+        space = env.action_space
+        if not isinstance(space, gym.spaces.Box) or len(space.shape) != 1:
+            raise ValueError(f"env: expected a 1-D Box action space, got {space}")
+        if not isinstance(model, SubgoalModel):
+            raise ValueError(f"model: expected a SubgoalModel, got {type(model).__name__}")
+        if model.dim != space.shape[0]:
+            raise ValueError(f"model: has {model.dim} DOF but the env's action space has "
+                             f"{space.shape[0]} axes")
+        cfg = config if config is not None else BSCConfig()
+        if mode is not None:
+            if mode not in MODES:
+                raise ValueError(f"mode: expected one of {list(MODES)}, got {mode!r}")
+            cfg = BSCConfig(**{**cfg.__dict__, "mode": mode})
+        self.config = cfg
+        self.controller = BSCController(model, BSCConfig(
+            **{**cfg.__dict__, "low": float(space.low.min()), "high": float(space.high.max())}))
+        dt = getattr(env.unwrapped, "dt", None)
+        if dt is None:
+            raise ValueError("env: expected env.unwrapped.dt (the control period)")
+        self.dt = float(dt)
+        self._q: np.ndarray | None = None
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        """Reset the env and the controller at the measured configuration."""
+        obs, info = self.env.reset(**kwargs)
+        self._q = self._measured(info)
+        self.controller.reset(self._q)
+        return obs, info
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        """Blend the operator's ``action`` and step the env with the result."""
+        if self._q is None:
+            raise RuntimeError("BlendedSharedControl: call reset() before step()")
+        u_h, _ = check_action(action, self.action_space)
+        u_b, diag = self.controller.step(self._q, u_h, self.dt)
+        obs, reward, terminated, truncated, info = self.env.step(
+            u_b.astype(self.action_space.dtype))
+        self._q = self._measured(info)
+        info.update(u_h=u_h, target=diag["target"], p_star=diag["p_star"],
+                    theta=diag["theta"], authority=diag["authority"], u_auto=diag["u_auto"],
+                    subgoals=diag["subgoals"], visited=diag["visited"],
+                    in_aehr=diag["in_aehr"])
+        return obs, reward, terminated, truncated, info
+
+    @staticmethod
+    def _measured(info: dict[str, Any]) -> np.ndarray:
+        if "q" not in info:
+            raise ValueError("env: info has no 'q' (the normalized configuration, DESIGN.md)")
+        return np.asarray(info["q"], dtype=np.float64)
