@@ -26,6 +26,26 @@ def _list(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench(args: argparse.Namespace) -> int:
+    import pathlib
+
+    from .benchmark.experiments import EXPERIMENTS, Options
+
+    if args.name not in EXPERIMENTS:
+        print(f"bsc-gym bench: unknown experiment {args.name!r}; expected one of "
+              f"{sorted(EXPERIMENTS)}", file=sys.stderr)
+        return 2
+    out = pathlib.Path(args.out) / args.name if args.out_is_parent else pathlib.Path(args.out)
+    opts = Options(out=out, operators=args.operators, cycles=args.cycles,
+                   backend=args.backend, jobs=args.jobs, address=args.address,
+                   counterbalance=args.counterbalance, practice_cycles=args.practice_cycles,
+                   progress=not args.quiet)
+    report = EXPERIMENTS[args.name](opts)
+    print(report.read_text())
+    print(f"written to {out}/ (report: {report})")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``bsc-gym``."""
     parser = argparse.ArgumentParser(
@@ -36,6 +56,23 @@ def build_parser() -> argparse.ArgumentParser:
     p_list = sub.add_parser("list", help="list the registered environment ids")
     p_list.add_argument("--kind", choices=("all", "sim", "hardware"), default="all")
     p_list.set_defaults(func=_list)
+    p_bench = sub.add_parser("bench", help="run an experiment (seed-6.3, ...) and report it")
+    p_bench.add_argument("name", help="experiment name, e.g. seed-6.3")
+    p_bench.add_argument("--out", default="results", help="output folder (default results/)")
+    p_bench.add_argument("--out-is-parent", action="store_true",
+                         help="write to OUT/NAME instead of OUT")
+    p_bench.add_argument("--operators", type=int, default=8, help="novices (default 8)")
+    p_bench.add_argument("--cycles", type=int, default=3, help="cycles per run (default 3)")
+    p_bench.add_argument("--backend", default="loky",
+                         choices=("sequential", "loky", "dask", "ray"))
+    p_bench.add_argument("--jobs", type=int, default=None, help="parallel workers")
+    p_bench.add_argument("--address", default=None, help="dask scheduler / ray address")
+    p_bench.add_argument("--counterbalance", action="store_true",
+                         help="half the operators do the assisted stage first")
+    p_bench.add_argument("--practice-cycles", type=float, default=None,
+                         help="turn the practice effect on (time constant in cycles)")
+    p_bench.add_argument("--quiet", action="store_true", help="no progress bar")
+    p_bench.set_defaults(func=_bench)
     return parser
 
 

@@ -1,0 +1,178 @@
+"""Figures of the benchmarks (matplotlib, Agg): the dissertation's Figs. 6.10-6.18."""
+
+from __future__ import annotations
+
+import pathlib
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+
+def _plt() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+CONDITION_LABELS = {"manual": "manual", "bsc": "BSC", "bsc_sa": "BSC/SA",
+                    "bsc_noca": "BSC without CA"}
+
+
+def box_by_condition(per_operator: pd.DataFrame, metrics: Sequence[tuple[str, str]],
+                     path: pathlib.Path, title: str = "") -> pathlib.Path:
+    """Box plots of per-operator metrics by condition, lines joining each operator."""
+    plt = _plt()
+    conditions = [c for c in CONDITION_LABELS if c in set(per_operator["condition"])]
+    fig, axes = plt.subplots(1, len(metrics), figsize=(4.2 * len(metrics), 3.8),
+                             constrained_layout=True)
+    axes = np.atleast_1d(axes)
+    wide = {m: per_operator.pivot(index="operator_id", columns="condition", values=m)
+            for m, _ in metrics}
+    for ax, (metric, label) in zip(axes, metrics, strict=True):
+        table = wide[metric][conditions]
+        ax.boxplot([table[c].dropna() for c in conditions], showmeans=True)
+        for _, row in table.iterrows():
+            ax.plot(range(1, len(conditions) + 1), row.to_numpy(), color="0.7", lw=0.7,
+                    zorder=0)
+        ax.set_xticks(range(1, len(conditions) + 1),
+                      [CONDITION_LABELS[c] for c in conditions])
+        ax.set_ylabel(label)
+        ax.grid(axis="y", alpha=0.3)
+    if title:
+        fig.suptitle(title)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def blocks_by_condition(blocks: pd.DataFrame, value: str, label: str, path: pathlib.Path,
+                        reference: Mapping[str, Sequence[float]] | None = None
+                        ) -> pathlib.Path:
+    """Mean (with 95 % CI bars) of ``value`` per 3-cycle block by condition (Fig. 6.12)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 3.8), constrained_layout=True)
+    conditions = [c for c in CONDITION_LABELS if c in set(blocks["condition"])]
+    width = 0.8 / max(len(conditions), 1)
+    block_ids = sorted(blocks["block"].unique())
+    for k, cond in enumerate(conditions):
+        sub = blocks[blocks["condition"] == cond]
+        means = [sub[sub["block"] == b][value].mean() for b in block_ids]
+        sems = [sub[sub["block"] == b][value].sem() for b in block_ids]
+        x = np.arange(len(block_ids)) + (k - (len(conditions) - 1) / 2) * width
+        ax.bar(x, means, width, yerr=1.96 * np.nan_to_num(sems), capsize=3,
+               label=CONDITION_LABELS[cond])
+        if reference and cond in reference:
+            ax.plot(x, reference[cond][: len(block_ids)], "k_", ms=14, mew=2)
+    ax.set_xticks(range(len(block_ids)), [f"cycles {3 * b + 1}-{3 * b + 3}" for b in block_ids])
+    ax.set_ylabel(label)
+    ax.legend(title="(black: dissertation)" if reference else None)
+    ax.grid(axis="y", alpha=0.3)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def transition_evolution(matrices: Sequence[np.ndarray], rows_updated: Sequence[int],
+                         watch: Sequence[int], path: pathlib.Path,
+                         labels: Sequence[str] | None = None) -> pathlib.Path:
+    """Rows ``watch`` of the transition matrix over their updates; the final matrix.
+
+    Figs. 6.16-6.18. ``rows_updated[k]`` is the row changed by update ``k``.
+    """
+    plt = _plt()
+    final = matrices[-1]
+    n = final.shape[0]
+    names = list(labels) if labels is not None else [str(k + 1) for k in range(n)]
+    fig, axes = plt.subplots(1, len(watch) + 1, figsize=(4.8 * (len(watch) + 1), 4.4),
+                             constrained_layout=True)
+    vmax = max(0.6, float(final.max()))
+    im = None
+    for ax, row in zip(axes[:-1], watch, strict=True):
+        evo = [np.full(n, 1.0 / n)] + [m[row] for m, r in zip(matrices, rows_updated,
+                                                               strict=True) if r == row]
+        evo_arr = np.array(evo)
+        im = ax.imshow(evo_arr, vmin=0, vmax=vmax, cmap="viridis", aspect="auto")
+        ax.set_title(f"row {names[row]} over its updates")
+        ax.set_xticks(range(n), names)
+        ax.set_xlabel("to subgoal")
+        ax.set_ylabel("update (0 = start)")
+        if n <= 9:
+            for (r, c), v in np.ndenumerate(evo_arr):
+                ax.text(c, r, f"{v:.2f}", ha="center", va="center", fontsize=7, color="w")
+    ax = axes[-1]
+    im = ax.imshow(final, vmin=0, vmax=vmax, cmap="viridis")
+    ax.set_title("final matrix")
+    ax.set_xticks(range(n), names)
+    ax.set_yticks(range(n), names)
+    ax.set_xlabel("to subgoal")
+    ax.set_ylabel("from subgoal")
+    if n <= 9:
+        for (r, c), v in np.ndenumerate(final):
+            ax.text(c, r, f"{v:.3f}", ha="center", va="center", fontsize=7, color="w")
+    fig.colorbar(im, ax=axes, shrink=0.8)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def joint_traces(traces: Mapping[str, tuple[np.ndarray, np.ndarray]], path: pathlib.Path,
+                 names: Sequence[str] = ("swing", "boom", "stick", "bucket"),
+                 window_s: float = 120.0) -> pathlib.Path:
+    """Normalized joint states over time, one panel per operator (Fig. 6.10)."""
+    plt = _plt()
+    fig, axes = plt.subplots(len(traces), 1, figsize=(8, 2.2 * len(traces)), sharex=True,
+                             constrained_layout=True)
+    axes = np.atleast_1d(axes)
+    for ax, (label, (t, q)) in zip(axes, traces.items(), strict=True):
+        keep = t <= window_s
+        for j, name in enumerate(names):
+            ax.plot(t[keep], q[keep, j], lw=1, label=name)
+        ax.set_ylabel("normalized")
+        ax.set_title(label, fontsize=10)
+        ax.set_ylim(-1.05, 1.05)
+    axes[0].legend(ncol=len(names), fontsize=8, loc="upper right")
+    axes[-1].set_xlabel("time [s]")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def subgoals_over_trench(configs: Mapping[str, np.ndarray], geometry: Any,
+                         profiles: Mapping[str, tuple[np.ndarray, np.ndarray]],
+                         path: pathlib.Path) -> pathlib.Path:
+    """Subgoals drawn as arm configurations over trench profiles (Figs. 6.13-6.14).
+
+    In the swing plane; ``configs``: label -> ``(n, 4)`` joint angles [rad].
+    """
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4.2), constrained_layout=True)
+    for label, (x, z) in profiles.items():
+        ax.plot(x, z, lw=2, label=f"trench: {label}")
+    styles = ["-", "--", ":"]
+    for k, (label, q) in enumerate(configs.items()):
+        for i, qi in enumerate(q):
+            pts = _arm_points(geometry, qi)
+            ax.plot(pts[:, 0], pts[:, 1], styles[k % 3], color=f"C{(k + 2) % 10}", lw=1,
+                    label=label if i == 0 else None)
+    ax.set_aspect("equal")
+    ax.set_xlabel("radius in the swing plane [m]")
+    ax.set_ylabel("height [m]")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _arm_points(geo: Any, q: np.ndarray) -> np.ndarray:
+    a1, a2, a3 = q[1], q[1] + q[2], q[1] + q[2] + q[3]
+    p0 = np.array([geo.foot_x, geo.foot_z])
+    p1 = p0 + geo.boom * np.array([np.cos(a1), np.sin(a1)])
+    p2 = p1 + geo.stick * np.array([np.cos(a2), np.sin(a2)])
+    p3 = p2 + geo.bucket * np.array([np.cos(a3), np.sin(a3)])
+    return np.array([p0, p1, p2, p3])

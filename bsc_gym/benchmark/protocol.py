@@ -1,0 +1,196 @@
+"""A benchmark run: (env id, operator spec, condition, seed) -> one row per cycle.
+
+Runs are pure functions of their spec: the spec names everything (the operator by
+preset or by population seed and index, the learned model by file, the controller
+parameters, the env's task options), so any worker, on any machine, gets the same rows.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+
+from .. import __version__
+from ..human_models import make_operator, novice_population
+from ..human_models.operator import ScriptedOperator, practised
+from ..human_models.presets import SKILLED
+from ..human_models.recording import run_operator
+from ..shared_control import BSCConfig, SubgoalModel
+from ..wrappers import BlendedSharedControl
+
+#: Assistance conditions: how the operator's input reaches the env.
+CONDITIONS = ("manual", "bsc", "bsc_sa", "bsc_noca")
+LB_PER_KG = 2.2046226218
+
+
+@dataclass(frozen=True)
+class OperatorSpec:
+    """Which operator, reproducibly.
+
+    Attributes:
+        preset: preset name (``novice``, ``skilled``, ...) when ``population_seed`` is None.
+        population_seed: draw member ``index`` of ``novice_population(.., seed)``.
+        index: member index in the population.
+        overrides: trait overrides, as ``(name, value)`` pairs.
+        prior_cycles: cycles of practice already done (only with ``practice_cycles``).
+    """
+
+    preset: str = "novice"
+    population_seed: int | None = None
+    index: int = 0
+    overrides: tuple[tuple[str, Any], ...] = ()
+    prior_cycles: int = 0
+
+    def build(self, dt: float) -> Any:
+        """The operator this spec names."""
+        extra = dict(self.overrides)
+        if self.population_seed is not None:
+            op = novice_population(self.index + 1, self.population_seed, dt=dt,
+                                   **extra)[self.index]
+        else:
+            op = make_operator(self.preset, dt=dt, **extra)
+        if self.prior_cycles and isinstance(op, ScriptedOperator) and \
+                op.start_traits.practice_cycles is not None:
+            op = ScriptedOperator(practised(op.start_traits, SKILLED, self.prior_cycles),
+                                  op.operator_id, dt=dt, skilled=SKILLED)
+        return op
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of an experiment.
+
+    Attributes:
+        experiment: experiment name.
+        condition: one of :data:`CONDITIONS` (``bsc_noca``: BSC without conflict
+            awareness, ``theta_d = pi``).
+        operator: the operator.
+        seed: env reset seed (the operator's seed derives from it).
+        cycles: cycles to run (the episode ends after them).
+        stage: a label (e.g. the dissertation's stage names).
+        env_id: the env.
+        task: the excavator's ``TaskConfig`` fields, as ``(name, value)`` pairs.
+        model_path: the learned subgoal model (JSON) for assisted conditions.
+        controller: ``BSCConfig`` overrides, as ``(name, value)`` pairs.
+        max_episode_steps: overrides the registry's limit.
+        record_transitions: keep the learned transition matrices in ``extras_json``.
+    """
+
+    experiment: str
+    condition: str
+    operator: OperatorSpec
+    seed: int
+    cycles: int
+    stage: str = ""
+    env_id: str = "bsc/ExcavatorTrenchLoad-v0"
+    task: tuple[tuple[str, Any], ...] = ()
+    model_path: str | None = None
+    controller: tuple[tuple[str, Any], ...] = ()
+    max_episode_steps: int | None = None
+    record_transitions: bool = False
+
+    def __post_init__(self) -> None:
+        if self.condition not in CONDITIONS:
+            raise ValueError(f"condition: expected one of {list(CONDITIONS)}, "
+                             f"got {self.condition!r}")
+        if self.condition != "manual" and self.model_path is None:
+            raise ValueError(f"model_path: condition {self.condition!r} needs a learned model")
+        if self.cycles < 1:
+            raise ValueError(f"cycles: expected at least 1, got {self.cycles}")
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain, JSON-serialisable form."""
+        return dataclasses.asdict(self)
+
+    @property
+    def run_id(self) -> str:
+        """Stable id: a hash of the spec (and of the package version)."""
+        text = json.dumps({"spec": self.to_dict(), "version": __version__}, sort_keys=True,
+                          default=str)
+        return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+    def controller_config(self) -> BSCConfig:
+        """The controller parameters of this run (a priori defaults plus overrides)."""
+        values = dict(self.controller)
+        if self.condition == "bsc_noca":
+            values["theta_d"] = math.pi
+        mode = {"bsc": "bsc", "bsc_noca": "bsc", "bsc_sa": "bsc_sa"}.get(self.condition, "manual")
+        return BSCConfig(**{**values, "mode": mode})
+
+
+def make_env(spec: RunSpec) -> gym.Env:
+    """The env of a run, wrapped for its condition."""
+    kwargs: dict[str, Any] = {}
+    if spec.task:
+        from ..envs.excavator import TaskConfig
+
+        kwargs["task"] = TaskConfig(**dict(spec.task))
+    if spec.max_episode_steps is not None:
+        kwargs["max_episode_steps"] = spec.max_episode_steps
+    env = gym.make(spec.env_id, **kwargs)
+    if spec.condition == "manual":
+        return env
+    assert spec.model_path is not None
+    model = SubgoalModel.load_json(spec.model_path)
+    return BlendedSharedControl(env, model, config=spec.controller_config())
+
+
+def execute(spec: RunSpec) -> pd.DataFrame:
+    """Run one spec; return one row per completed cycle (one row with NaNs if none)."""
+    env = make_env(spec)
+    dt = float(env.unwrapped.dt)  # type: ignore[attr-defined]
+    operator = spec.operator.build(dt)
+    authority: list[float] = []
+
+    def on_step(obs: Any, action: Any, info: dict[str, Any]) -> None:
+        if "authority" in info:
+            authority.append(float(info["authority"]))
+
+    run = run_operator(env, operator, cycles=spec.cycles, seed=spec.seed, on_step=on_step)
+    m = run.metrics
+    extras: dict[str, Any] = {}
+    if spec.record_transitions and isinstance(env, BlendedSharedControl):
+        learner = env.controller.learner
+        if learner is not None:
+            extras["transitions"] = [
+                {"i": u.i, "j": u.j, "beta": u.beta, "matrix": t.tolist()}
+                for u, t in zip(learner.history, learner.replay(), strict=True)]
+    if isinstance(env, BlendedSharedControl):
+        extras["final_subgoals"] = np.asarray(env.controller.subgoals).tolist()
+    env.close()
+    base = {
+        "run_id": spec.run_id,
+        "experiment": spec.experiment,
+        "stage": spec.stage,
+        "condition": spec.condition,
+        "operator_id": operator.operator_id,
+        "seed": spec.seed,
+        "cycles_requested": spec.cycles,
+        "completed_cycles": int(m["completed_cycles"]),
+        "episode_time_s": float(run.t[-1] + dt) if run.steps else 0.0,
+        "truck_load_kg": float(m["truck_load_kg"]),
+        "lost_kg": float(m["lost_kg"]),
+        "hazard_contacts": int(m.get("hazard_contacts", 0)),
+        "mean_authority": float(np.mean(authority)) if authority else 0.0,
+        "terminated": bool(run.terminated),
+        "bsc_gym_version": __version__,
+        "traits_json": json.dumps(operator.traits(), sort_keys=True, default=str),
+        "spec_json": json.dumps(spec.to_dict(), sort_keys=True, default=str),
+        "extras_json": json.dumps(extras),
+    }
+    rows = [{**base, "cycle": k + 1, "cycle_time_s": float(t), "cycle_kg": float(kg),
+             "cycle_lb": float(kg) * LB_PER_KG}
+            for k, (t, kg) in enumerate(zip(m["cycle_times_s"], m["mass_per_cycle_kg"],
+                                            strict=True))]
+    if not rows:
+        rows = [{**base, "cycle": 0, "cycle_time_s": math.nan, "cycle_kg": math.nan,
+                 "cycle_lb": math.nan}]
+    return pd.DataFrame(rows)

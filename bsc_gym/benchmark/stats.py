@@ -1,0 +1,148 @@
+"""Paired statistics of assisted vs manual operators (scipy)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy import stats
+
+
+@dataclass(frozen=True)
+class Paired:
+    """Comparison of paired measurements ``a`` (baseline) and ``b`` (treatment).
+
+    Attributes:
+        n: number of pairs.
+        mean_a: baseline mean.
+        mean_b: treatment mean.
+        mean_diff: mean of ``b - a``.
+        diff_ci: 95 % bootstrap CI of the mean difference.
+        pct_change: ``100 (mean_b - mean_a) / mean_a``.
+        pct_ci: 95 % bootstrap CI of that change.
+        t_p: two-sided paired t-test p-value.
+        wilcoxon_p: two-sided Wilcoxon signed-rank p-value (nan if all differences are 0).
+        cohens_dz: mean difference over the differences' standard deviation.
+        rank_biserial: matched-pairs rank-biserial correlation (Wilcoxon effect size).
+        n_for_80_power: pairs a paired t-test needs for 80 % power at alpha 0.05 against
+            the observed ``dz`` (``inf`` if dz is 0).
+    """
+
+    n: int
+    mean_a: float
+    mean_b: float
+    mean_diff: float
+    diff_ci: tuple[float, float]
+    pct_change: float
+    pct_ci: tuple[float, float]
+    t_p: float
+    wilcoxon_p: float
+    cohens_dz: float
+    rank_biserial: float
+    n_for_80_power: float
+
+    def as_dict(self) -> dict[str, float]:
+        """Flat dict (CI bounds as ``*_low`` / ``*_high``)."""
+        d = asdict(self)
+        out: dict[str, float] = {}
+        for k, v in d.items():
+            if isinstance(v, tuple):
+                out[f"{k}_low"], out[f"{k}_high"] = float(v[0]), float(v[1])
+            else:
+                out[k] = float(v)
+        return out
+
+
+def cohens_dz(a: ArrayLike, b: ArrayLike) -> float:
+    """Effect size of paired data: ``mean(b - a) / sd(b - a)`` (ddof 1)."""
+    d = np.asarray(b, dtype=float) - np.asarray(a, dtype=float)
+    sd = float(d.std(ddof=1))
+    return float(d.mean() / sd) if sd > 0 else math.copysign(math.inf, d.mean()) \
+        if d.mean() != 0 else 0.0
+
+
+def rank_biserial(a: ArrayLike, b: ArrayLike) -> float:
+    """Matched-pairs rank-biserial correlation ``(W+ - W-) / (W+ + W-)`` over ``b - a``.
+
+    Zero differences are dropped (as Wilcoxon's test does by default).
+    """
+    d = np.asarray(b, dtype=float) - np.asarray(a, dtype=float)
+    d = d[d != 0]
+    if d.size == 0:
+        return 0.0
+    ranks = stats.rankdata(np.abs(d))
+    plus, minus = ranks[d > 0].sum(), ranks[d < 0].sum()
+    return float((plus - minus) / (plus + minus))
+
+
+def n_for_power(dz: float, alpha: float = 0.05, power: float = 0.8) -> float:
+    """Smallest number of pairs for a two-sided paired t-test to reach ``power`` at ``dz``."""
+    if dz == 0 or not math.isfinite(dz):
+        return math.inf if dz == 0 else 2.0
+    for n in range(2, 100_000):
+        crit = stats.t.ppf(1 - alpha / 2, n - 1)
+        nc = abs(dz) * math.sqrt(n)
+        achieved = stats.nct.sf(crit, n - 1, nc) + stats.nct.cdf(-crit, n - 1, nc)
+        if achieved >= power:
+            return float(n)
+    return math.inf
+
+
+def bootstrap_pairs(a: np.ndarray, b: np.ndarray, n_boot: int, seed: int
+                    ) -> tuple[tuple[float, float], tuple[float, float]]:
+    """95 % percentile CIs of the mean difference and of the % change, resampling pairs."""
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, a.size, (n_boot, a.size))
+    ma, mb = a[idx].mean(axis=1), b[idx].mean(axis=1)
+    diff = mb - ma
+    with np.errstate(divide="ignore", invalid="ignore"):
+        pct = 100.0 * diff / ma
+    pct = pct[np.isfinite(pct)]
+    q = [2.5, 97.5]
+    d_lo, d_hi = np.percentile(diff, q)
+    p_lo, p_hi = np.percentile(pct, q) if pct.size else (math.nan, math.nan)
+    return (float(d_lo), float(d_hi)), (float(p_lo), float(p_hi))
+
+
+def paired(a: ArrayLike, b: ArrayLike, *, n_boot: int = 10_000, seed: int = 0) -> Paired:
+    """Compare paired measurements (one pair per operator).
+
+    Raises:
+        ValueError: for fewer than 2 pairs, unequal lengths or non-finite values.
+    """
+    x = np.asarray(a, dtype=float)
+    y = np.asarray(b, dtype=float)
+    if x.shape != y.shape or x.ndim != 1:
+        raise ValueError(f"a, b: expected two 1-D arrays of equal length, got {x.shape} "
+                         f"and {y.shape}")
+    if x.size < 2:
+        raise ValueError(f"a, b: expected at least 2 pairs, got {x.size}")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        raise ValueError("a, b: expected finite values")
+    d = y - x
+    t_p = float(stats.ttest_rel(y, x).pvalue) if d.std() > 0 else (1.0 if d.mean() == 0
+                                                                    else 0.0)
+    w_p = float(stats.wilcoxon(y, x).pvalue) if np.any(d != 0) else math.nan
+    diff_ci, pct_ci = bootstrap_pairs(x, y, n_boot, seed)
+    dz = cohens_dz(x, y)
+    return Paired(
+        n=int(x.size), mean_a=float(x.mean()), mean_b=float(y.mean()),
+        mean_diff=float(d.mean()), diff_ci=diff_ci,
+        pct_change=float(100 * d.mean() / x.mean()) if x.mean() != 0 else math.nan,
+        pct_ci=pct_ci, t_p=t_p, wilcoxon_p=w_p, cohens_dz=dz,
+        rank_biserial=rank_biserial(x, y), n_for_80_power=n_for_power(dz))
+
+
+def mean_ci(x: ArrayLike, confidence: float = 0.95) -> tuple[float, float, float]:
+    """Mean and its t-interval ``(mean, low, high)`` (nan bounds for one value)."""
+    v = np.asarray(x, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return math.nan, math.nan, math.nan
+    m = float(v.mean())
+    if v.size < 2 or v.std() == 0:
+        return m, (math.nan if v.size < 2 else m), (math.nan if v.size < 2 else m)
+    lo, hi = stats.t.interval(confidence, v.size - 1, loc=m, scale=stats.sem(v))
+    return m, float(lo), float(hi)
