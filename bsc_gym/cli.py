@@ -61,8 +61,10 @@ def build_parser() -> argparse.ArgumentParser:
     p_bench.add_argument("--out", default="results", help="output folder (default results/)")
     p_bench.add_argument("--out-is-parent", action="store_true",
                          help="write to OUT/NAME instead of OUT")
-    p_bench.add_argument("--operators", type=int, default=8, help="novices (default 8)")
-    p_bench.add_argument("--cycles", type=int, default=3, help="cycles per run (default 3)")
+    p_bench.add_argument("--operators", type=int, default=None,
+                         help="novices (default: the experiment's, e.g. 8 for seed-6.3)")
+    p_bench.add_argument("--cycles", type=int, default=None,
+                         help="cycles per run (default: the experiment's, e.g. 3)")
     p_bench.add_argument("--backend", default="loky",
                          choices=("sequential", "loky", "dask", "ray"))
     p_bench.add_argument("--jobs", type=int, default=None, help="parallel workers")

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
 import pandas as pd
 
 from .. import __version__
@@ -34,9 +35,10 @@ from .store import ResultStore
 ENV_ID = "bsc/ExcavatorTrenchLoad-v0"
 #: Task learning parameters, fixed a priori (synthetic-data tests and a calibration-seed
 #: demonstration; never the evaluation runs).
-LEARNING = {"method": "mcv", "window": 10, "gamma": 0.3, "min_size": 5, "seed": 0}
+LEARNING: dict[str, Any] = {"method": "mcv", "window": 10, "gamma": 0.3, "min_size": 5,
+                            "seed": 0}
 #: The dissertation's figures (SPEC §6).
-DISSERTATION = {
+DISSERTATION: dict[str, Any] = {
     "seed-6.3": {"manual": {"cycle_time_s": 63.17, "sand_lb_per_min": 1.25},
                  "bsc": {"cycle_time_s": 32.84, "sand_lb_per_min": 3.91}},
     "seed-6.4": {"cycle_time_s": {"manual": 45.53, "bsc": 31.10, "bsc_sa": 31.13},
@@ -50,8 +52,8 @@ class Options:
     """Common experiment options (the CLI's flags)."""
 
     out: pathlib.Path
-    operators: int = 8
-    cycles: int = 3
+    operators: int | None = None
+    cycles: int | None = None
     backend: str = "loky"
     jobs: int | None = None
     address: str | None = None
@@ -59,6 +61,20 @@ class Options:
     practice_cycles: float | None = None
     seed_base: int = EVALUATION_SEED_BASE
     progress: bool = True
+
+    @property
+    def n_operators(self) -> int:
+        """Operators (after :func:`defaults`)."""
+        if self.operators is None:
+            raise ValueError("operators: not set; call defaults() first")
+        return self.operators
+
+    @property
+    def n_cycles(self) -> int:
+        """Cycles per run (after :func:`defaults`)."""
+        if self.cycles is None:
+            raise ValueError("cycles: not set; call defaults() first")
+        return self.cycles
 
 
 # ------------------------------------------------------------------ shared steps
@@ -183,18 +199,25 @@ def population(opts: Options, index: int, prior_cycles: int = 0,
 # ------------------------------------------------------------------ seed-6.3
 
 
+def defaults(opts: Options, operators: int, cycles: int) -> Options:
+    """``opts`` with the experiment's own defaults where the user gave none."""
+    return dataclasses.replace(opts, operators=opts.operators or operators,
+                               cycles=opts.cycles or cycles)
+
+
 def seed_6_3(opts: Options) -> pathlib.Path:
     """§6.3: novices manual -> skilled demonstration -> the same novices with BSC."""
+    opts = defaults(opts, 8, 3)
     model_path = learned_model(opts, "skilled")
     specs = []
-    for i in range(opts.operators):
+    for i in range(opts.n_operators):
         assisted_first = opts.counterbalance and i % 2 == 1
         order = ("bsc", "manual") if assisted_first else ("manual", "bsc")
         for position, cond in enumerate(order):
             specs.append(RunSpec(
                 experiment="seed-6.3", condition=cond, stage="BSt" if cond == "bsc" else "MSt",
-                operator=population(opts, i, prior_cycles=position * opts.cycles),
-                seed=opts.seed_base + (300 if cond == "bsc" else 100) + i, cycles=opts.cycles,
+                operator=population(opts, i, prior_cycles=position * opts.n_cycles),
+                seed=opts.seed_base + (300 if cond == "bsc" else 100) + i, cycles=opts.n_cycles,
                 model_path=str(model_path) if cond == "bsc" else None))
     store = ResultStore(opts.out)
     run_all(specs, store, backend=opts.backend, n_jobs=opts.jobs, address=opts.address,
@@ -212,7 +235,7 @@ def seed_6_3(opts: Options) -> pathlib.Path:
     ref = DISSERTATION["seed-6.3"]
     lines = [
         "# seed-6.3: novices manual vs BSC (dissertation §6.3)", "",
-        f"{summary['n_operators'].max()} synthetic novices, {opts.cycles} cycles per "
+        f"{summary['n_operators'].max()} synthetic novices, {opts.n_cycles} cycles per "
         "condition; a skilled operator's demonstration between the stages.", "",
         "| condition | n | cycle time [s] (95 % CI) | sand [lb/min] (95 % CI) | "
         "sand [kg/cycle] (95 % CI) | dissertation cycle [s] | dissertation [lb/min] |",
@@ -252,10 +275,272 @@ def order_effect(per_op: pd.DataFrame, opts: Options) -> list[str]:
             f"{fmt(second.mean(), 1)} (n={len(second)}); practice {practice}."]
 
 
+# ------------------------------------------------------------------ seed-6.4
+
+
+def assisted_runs(opts: Options, name: str, conditions: tuple[str, ...], cycles: int,
+                  model_path: pathlib.Path, *, task: dict[str, Any] | None = None,
+                  max_episode_steps: int | None = None) -> tuple[list[RunSpec], pd.DataFrame]:
+    """Every novice under every condition; returns the specs and their stored rows."""
+    specs = []
+    for i in range(opts.n_operators):
+        for k, cond in enumerate(conditions):
+            specs.append(RunSpec(
+                experiment=name, condition=cond, operator=population(opts, i),
+                seed=opts.seed_base + 1000 * (k + 1) + i, cycles=cycles,
+                model_path=None if cond == "manual" else str(model_path),
+                task=tuple(sorted((task or {}).items())), max_episode_steps=max_episode_steps))
+    store = ResultStore(opts.out)
+    run_all(specs, store, backend=opts.backend, n_jobs=opts.jobs, address=opts.address,
+            progress=opts.progress)
+    rows = store.load()
+    return specs, rows[rows["run_id"].isin({s.run_id for s in specs})]
+
+
+def seed_6_4(opts: Options) -> pathlib.Path:
+    """§6.4: 9 cycles in one deepening trench; manual vs BSC vs BSC/SA, per 3-cycle block."""
+    opts = defaults(opts, 10, 9)
+    cycles = opts.n_cycles
+    model_path = learned_model(opts, "skilled")
+    conditions = ("manual", "bsc", "bsc_sa")
+    _, rows = assisted_runs(opts, "seed-6.4", conditions, cycles, model_path,
+                            max_episode_steps=40 * 20 * cycles * 3)
+    per_op = per_operator(rows)
+    summary = summary_table(per_op)
+    summary.to_csv(opts.out / "summary.csv", index=False)
+    done = rows[rows["cycle"] > 0].copy()
+    done["block"] = (done["cycle"] - 1) // 3
+    blocks = done.groupby(["condition", "operator_id", "block"]).agg(
+        sand_lb=("cycle_lb", "sum"), cycle_time_s=("cycle_time_s", "mean"),
+        n=("cycle", "count")).reset_index()
+    blocks = blocks[blocks["n"] == 3]
+    blocks.to_csv(opts.out / "blocks.csv", index=False)
+    ref = DISSERTATION["seed-6.4"]
+    fig1 = plots.blocks_by_condition(blocks, "sand_lb", "sand per 3 cycles [lb]",
+                                     opts.out / "fig_6_12_blocks.png",
+                                     reference=ref["sand_lb_per_block"])
+    figs = [fig1]
+    sa = rows[(rows["condition"] == "bsc_sa")].drop_duplicates("run_id")
+    if len(sa):
+        from ..envs.excavator.kinematics import ArmGeometry
+
+        extras = json.loads(sa.iloc[0]["extras_json"])
+        env = gym.make(ENV_ID)
+        env.reset(seed=0)
+        base: Any = env.unwrapped
+        geo = ArmGeometry.from_model(base.model)
+        soil = base.world.soil
+        dofs = base.world.dofs
+        nominal = dofs.denormalize(SubgoalModel.load_json(model_path).means)
+        adjusted = dofs.denormalize(np.asarray(extras["final_subgoals"]))
+        prof = extras["final_profile"]
+        planar = [q for q in range(len(nominal)) if abs(nominal[q][0]) < 0.3]
+        figs.append(plots.subgoals_over_trench(
+            {"nominal subgoals": nominal[planar], "adjusted (BSC/SA)": adjusted[planar]}, geo,
+            {"initial": (soil.x, soil.h[soil.h.shape[0] // 2]),
+             f"after {cycles} BSC/SA cycles": (np.asarray(prof["x"]), np.asarray(prof["z"]))},
+            opts.out / "fig_6_14_subgoals.png"))
+        env.close()
+    lines = ["# seed-6.4: nine cycles in a deepening trench (dissertation §6.4)", "",
+             f"{opts.n_operators} synthetic novices, {cycles} cycles per condition in one "
+             "continuous trench per run.", "",
+             "| condition | n | cycle time [s] (95 % CI) | dissertation [s] | "
+             + " | ".join(f"sand cycles {3 * b + 1}-{3 * b + 3} [lb]" for b in range(3))
+             + " | dissertation [lb] |", "|---|---|---|---|---|---|---|---|"]
+    for cond in conditions:
+        sub = summary[summary["condition"] == cond]
+        if sub.empty:
+            continue
+        r = sub.iloc[0]
+        per_block = [blocks[(blocks["condition"] == cond) & (blocks["block"] == b)]["sand_lb"]
+                     for b in range(3)]
+        cells = []
+        for b in per_block:
+            m, lo, hi = mean_ci(b)
+            cells.append(f"{fmt(m)} ({fmt(lo)}-{fmt(hi)})")
+        lines.append(f"| {cond} | {r['n_operators']} | {fmt(r['cycle_time_s_mean'])} "
+                     f"({fmt(r['cycle_time_s_ci_low'])}-{fmt(r['cycle_time_s_ci_high'])}) | "
+                     f"{fmt(ref['cycle_time_s'][cond])} | " + " | ".join(cells) +
+                     f" | {', '.join(str(v) for v in ref['sand_lb_per_block'][cond])} |")
+    lines += ["", "Paired, per operator (manual -> BSC; manual -> BSC/SA; BSC -> BSC/SA):", ""]
+    for a, b in (("manual", "bsc"), ("manual", "bsc_sa"), ("bsc", "bsc_sa")):
+        lines += [f"**{a} -> {b}**", ""] + stats_lines(per_op, a, b) + [""]
+    lines += [f"![blocks]({figs[0].name})", ""]
+    if len(figs) > 1:
+        lines += [f"![subgoals]({figs[1].name})", ""]
+    lines += provenance(opts, model_path, {"cycles per run": cycles})
+    report = opts.out / "report.md"
+    report.write_text("\n".join(lines) + "\n")
+    return report
+
+
+# ------------------------------------------------------------------ seed-6.5
+
+
+def seed_6_5(opts: Options) -> pathlib.Path:
+    """§6.5: transition learning with an operator who sometimes scoops twice."""
+    opts = defaults(opts, 1, 10)
+    cycles = opts.n_cycles
+    model_path = learned_model(opts, "skilled")
+    spec = RunSpec(experiment="seed-6.5", condition="bsc",
+                   operator=OperatorSpec(preset="skilled",
+                                         overrides=(("planner__repeat_scoop_p", 0.35),)),
+                   seed=opts.seed_base + 650, cycles=cycles, model_path=str(model_path),
+                   controller=(("Q", 0.5), ("learn_from", "uniform"),
+                               ("transitions", "learned")),
+                   record_transitions=True, max_episode_steps=20 * 60 * cycles)
+    store = ResultStore(opts.out)
+    run_all([spec], store, backend="sequential", progress=False)
+    rows = store.load()
+    row = rows[rows["run_id"] == spec.run_id].iloc[0]
+    history = json.loads(row["extras_json"]).get("transitions", [])
+    model = SubgoalModel.load_json(model_path)
+    env = gym.make(ENV_ID)
+    env.reset(seed=opts.seed_base + 650)
+    plan = env.unwrapped.plan()  # type: ignore[attr-defined]
+    env.close()
+    dist = np.linalg.norm(model.means[:, None, :] - plan.q_norm[None], axis=2)
+    names = [f"{k + 1}:{plan.names[int(dist[k].argmin())]}" for k in range(model.n_subgoals)]
+    lines = ["# seed-6.5: learning the subgoal transitions (dissertation §6.5)", "",
+             f"A skilled operator who scoops twice with probability 0.35 per cycle, {cycles} "
+             f"cycles with BSC and online transition learning (uniform start, Q = 0.5), over "
+             f"the {model.n_subgoals} learned subgoals (named by their nearest plan subgoal).",
+             ""]
+    if history:
+        matrices = [np.asarray(h["matrix"]) for h in history]
+        final = matrices[-1]
+        pd.DataFrame(final, index=names, columns=names).to_csv(opts.out / "final_matrix.csv")
+        rows_updated = [int(h["i"]) for h in history]
+        counts = pd.Series(rows_updated).value_counts()
+        watch = [int(r) for r in counts.index[:2]]
+        fig = plots.transition_evolution(matrices, rows_updated, watch,
+                                         opts.out / "fig_6_16_18_transitions.png",
+                                         labels=[str(k + 1) for k in range(model.n_subgoals)])
+        lines += [f"{len(history)} transition cycles observed and predicted. Final matrix "
+                  "(rows: from, columns: to):", "", "```",
+                  pd.DataFrame(final, index=names, columns=[str(k + 1) for k in
+                               range(model.n_subgoals)]).round(3).to_string(), "```", "",
+                  "Largest entry of each row: " + ", ".join(
+                      f"{names[i]} -> {int(final[i].argmax()) + 1} ({final[i].max():.3f})"
+                      for i in range(final.shape[0])), "",
+                  "Dissertation (6 subgoals): every row 0.5 to the next subgoal; row 3 "
+                  "0.281 back to subgoal 2.", "", f"![transitions]({fig.name})", ""]
+    else:
+        lines += ["No transition cycle was detected.", ""]
+    lines += provenance(opts, model_path)
+    report = opts.out / "report.md"
+    report.write_text("\n".join(lines) + "\n")
+    return report
+
+
+# ------------------------------------------------------------------ seed-6.2
+
+
+def seed_6_2(opts: Options) -> pathlib.Path:
+    """§6.2: learning on the skilled demonstration, MCV vs OPbS."""
+    opts = defaults(opts, 1, 3)
+    model_path = learned_model(opts, "skilled")
+    demo = Demonstration.from_parquet(opts.out / "demo_skilled.parquet")
+    env = gym.make(ENV_ID)
+    env.reset(seed=opts.seed_base + 900)
+    plan = env.unwrapped.plan()  # type: ignore[attr-defined]
+    env.close()
+    rows = []
+    for method in ("mcv", "opbs"):
+        for alpha in (0.1, 1.0, 10.0, 100.0):
+            params = {k: v for k, v in LEARNING.items() if k != "method"}
+            if method == "opbs":
+                params = {k: v for k, v in params.items() if k not in ("window", "gamma")}
+            model = learn_subgoals(demo, method=method, **{**params, "alpha": alpha})
+            sweeps = model.meta["n_clusters_per_sweep"]
+            settled = next((k + 1 for k in range(len(sweeps))
+                            if all(v == sweeps[-1] for v in sweeps[k:])), len(sweeps))
+            spread = float(np.mean([np.sqrt(np.trace(c) / c.shape[0])
+                                    for c in model.covariances]))
+            d = np.linalg.norm(plan.q_norm[:, None, :] - model.means[None], axis=2).min(axis=1)
+            rows.append({"method": method, "alpha": alpha,
+                         "points": len(model.meta["extracted_index"]),
+                         "subgoals": model.n_subgoals, "within_cluster_sd": spread,
+                         "sweeps_to_settle": settled,
+                         "plan_distance_mean": float(d.mean()),
+                         "plan_distance_max": float(d.max())})
+    table = pd.DataFrame(rows)
+    table.to_csv(opts.out / "summary.csv", index=False)
+    lines = ["# seed-6.2: learning from the skilled demonstration, MCV vs OPbS", "",
+             f"Demonstration: {len(demo)} samples of a skilled 3-cycle run; plan distances "
+             "are normalized, from each of the task's 7 subgoals to the nearest learned one.",
+             "", "```", table.round(3).to_string(index=False), "```", "",
+             "Dissertation (Figs. 6.6-6.7): OPbS gives looser clusters than MCV on the same "
+             "demonstration.", ""]
+    lines += provenance(opts, model_path)
+    report = opts.out / "report.md"
+    report.write_text("\n".join(lines) + "\n")
+    return report
+
+
+# ------------------------------------------------------------------ conflict
+
+
+def conflict(opts: Options) -> pathlib.Path:
+    """Hazards on: BSC with vs without conflict awareness vs manual, two responses."""
+    opts = defaults(opts, 8, 3)
+    model_path = learned_model(opts, "skilled")
+    conditions = ("manual", "bsc", "bsc_noca")
+    task = {"hazard": True, "hazard_start_s": (5.0, 40.0), "hazard_duration_s": 20.0}
+    lines = ["# conflict: an obstacle in the swing path", "",
+             f"{opts.n_operators} novices, {opts.n_cycles} cycles; an obstacle enters the "
+             "swing path once per run (5-40 s, for 20 s). After their reaction delay the "
+             "operators either let go of both sticks (*stop*) or swing back from it "
+             "(*reverse*). BSC without conflict awareness never yields (theta_d = pi).", "",
+             "| response | condition | n | hazard contacts per run | mean authority | "
+             "cycle time [s] | sand [lb/min] |", "|---|---|---|---|---|---|---|"]
+    tables = []
+    for response in ("stop", "reverse"):
+        specs = []
+        for i in range(opts.n_operators):
+            for k, cond in enumerate(conditions):
+                specs.append(RunSpec(
+                    experiment=f"conflict-{response}", condition=cond,
+                    operator=population(opts, i, hazard_response=response),
+                    seed=opts.seed_base + 5000 + 1000 * k + i, cycles=opts.n_cycles,
+                    model_path=None if cond == "manual" else str(model_path),
+                    task=tuple(sorted(task.items()))))
+        store = ResultStore(opts.out)
+        run_all(specs, store, backend=opts.backend, n_jobs=opts.jobs, address=opts.address,
+                progress=opts.progress)
+        rows = store.load()
+        rows = rows[rows["run_id"].isin({s.run_id for s in specs})]
+        per_op = per_operator(rows)
+        summary = summary_table(per_op)
+        runs = rows.drop_duplicates("run_id").groupby("condition")
+        summary["hazard_contacts_mean"] = summary["condition"].map(runs["hazard_contacts"].mean())
+        summary["mean_authority"] = summary["condition"].map(runs["mean_authority"].mean())
+        summary.insert(0, "response", response)
+        tables.append(summary)
+        for _, r in summary.iterrows():
+            lines.append(f"| {response} | {r['condition']} | {r['n_operators']} | "
+                         f"{fmt(r['hazard_contacts_mean'])} | {fmt(r['mean_authority'])} | "
+                         f"{fmt(r['cycle_time_s_mean'])} | {fmt(r['sand_lb_per_min_mean'])} |")
+        tables_stats = stats_lines(per_op, "bsc", "bsc_noca")
+        lines_stats = ["", f"Paired, {response}: BSC/CA -> BSC without CA", ""] + tables_stats
+        tables[-1].attrs["stats"] = lines_stats
+    for t in tables:
+        lines += t.attrs["stats"]
+    pd.concat(tables).to_csv(opts.out / "summary.csv", index=False)
+    lines += [""] + provenance(opts, model_path, {"hazard": json.dumps(task)})
+    report = opts.out / "report.md"
+    report.write_text("\n".join(lines) + "\n")
+    return report
+
+
 # ------------------------------------------------------------------ registry
 
 EXPERIMENTS: dict[str, Callable[[Options], pathlib.Path]] = {
+    "seed-6.2": seed_6_2,
     "seed-6.3": seed_6_3,
+    "seed-6.4": seed_6_4,
+    "seed-6.5": seed_6_5,
+    "conflict": conflict,
 }
 
 

@@ -67,7 +67,8 @@ def blocks_by_condition(blocks: pd.DataFrame, value: str, label: str, path: path
         ax.bar(x, means, width, yerr=1.96 * np.nan_to_num(sems), capsize=3,
                label=CONDITION_LABELS[cond])
         if reference and cond in reference:
-            ax.plot(x, reference[cond][: len(block_ids)], "k_", ms=14, mew=2)
+            ref = list(reference[cond])[: len(block_ids)]
+            ax.plot(x[: len(ref)], ref, "k_", ms=14, mew=2)
     ax.set_xticks(range(len(block_ids)), [f"cycles {3 * b + 1}-{3 * b + 3}" for b in block_ids])
     ax.set_ylabel(label)
     ax.legend(title="(black: dissertation)" if reference else None)

@@ -52,6 +52,7 @@ class OperatorSpec:
     def build(self, dt: float) -> Any:
         """The operator this spec names."""
         extra = dict(self.overrides)
+        op: Any
         if self.population_seed is not None:
             op = novice_population(self.index + 1, self.population_seed, dt=dt,
                                    **extra)[self.index]
@@ -165,6 +166,11 @@ def execute(spec: RunSpec) -> pd.DataFrame:
                 for u, t in zip(learner.history, learner.replay(), strict=True)]
     if isinstance(env, BlendedSharedControl):
         extras["final_subgoals"] = np.asarray(env.controller.subgoals).tolist()
+    world = getattr(env.unwrapped, "world", None)
+    soil = getattr(world, "soil", None)
+    if soil is not None:  # the trench's centre line at the end of the run
+        extras["final_profile"] = {"x": soil.x.tolist(),
+                                   "z": soil.h[soil.h.shape[0] // 2].tolist()}
     env.close()
     base = {
         "run_id": spec.run_id,

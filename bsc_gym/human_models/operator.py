@@ -52,7 +52,8 @@ class OperatorTraits:
         wrong_direction_per_s: rate of pushing an axis the wrong way.
         laggy_p: probability of repeating the last action (synthetic pilot; 0 off).
         noisy_p: probability of a random action (synthetic pilot; 0 off).
-        hazard_response: ``"stop"`` or ``"reverse"`` the swing toward a hazard.
+        hazard_response: on a swing heading into a hazard, ``"stop"`` (let go of both
+            sticks) or ``"reverse"`` (swing back from it, nothing else).
         hazard_margin_rad: how close to the hazard the swing may come before reacting.
         unstick_s: an axis it pushes that has not moved for this long is blocked (the
             bucket caught on a wall, buried, stalled): it leaves that axis alone for as
@@ -236,7 +237,7 @@ class ScriptedOperator:
         self.chain.reset(self._rng, self.dt, 4)
 
     def _avoid_hazard(self, obs: np.ndarray, q_seen: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """After a reaction delay, stop (or reverse) a swing heading into a hazard."""
+        """After a reaction delay, stop (or back away from) a swing heading into a hazard."""
         if obs.shape[0] <= HAZARD_ANGLE or obs[HAZARD_FLAG] < 0.5:
             self._hazard_timer = math.inf
             return u
@@ -251,8 +252,9 @@ class ScriptedOperator:
         self._hazard_timer -= self.dt
         if self._hazard_timer > 0.0:
             return u  # not reacted yet
-        out = u.copy()
-        out[0] = 0.0 if self.current.hazard_response == "stop" else -np.sign(gap) * 0.5
+        out = np.zeros_like(u)  # a person in the way: let go of both sticks ...
+        if self.current.hazard_response == "reverse":  # ... or swing back from it
+            out[0] = -np.sign(gap) * 0.5
         return out
 
 

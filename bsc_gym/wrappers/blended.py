@@ -72,11 +72,13 @@ class BlendedSharedControl(gym.Wrapper):
         self.controller.reset(self._q)
         return obs, info
 
-    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+    def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
         """Blend the operator's ``action`` and step the env with the result."""
         if self._q is None:
             raise RuntimeError("BlendedSharedControl: call reset() before step()")
-        u_h, _ = check_action(action, self.action_space)
+        space = self.action_space
+        assert isinstance(space, gym.spaces.Box)
+        u_h, _ = check_action(action, space)
         u_b, diag = self.controller.step(self._q, u_h, self.dt)
         obs, reward, terminated, truncated, info = self.env.step(
             u_b.astype(self.action_space.dtype))

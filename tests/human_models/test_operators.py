@@ -107,7 +107,7 @@ def test_hazard_response_starts_within_the_reaction_delay():
             t_close = t
             break
     assert t_close is not None, "the operator never swung toward the hazard"
-    t_stop = next(t for t, _, action, _ in steps if t > t_close and action[0] == 0.0)
+    t_stop = next(t for t, _, action, _ in steps if t > t_close and not np.any(action))
     assert t_stop - t_close <= delay + 0.05 + 1e-9
     assert run.metrics["hazard_contacts"] == 0
 
