@@ -5,6 +5,8 @@ import io
 import pathlib
 import re
 
+import pytest
+
 from .test_benchmarks import load
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -17,11 +19,29 @@ def block(marker: str) -> str:
     return match.group(1)
 
 
+def table(marker: str) -> str:
+    match = re.search(rf"<!-- {marker} -->\n((?:\|.*\|\n)+)", README)
+    assert match, f"README has no table under <!-- {marker} -->"
+    return match.group(1).strip()
+
+
+@pytest.mark.slow
+def test_main_job_table_is_what_the_main_job_writes(tmp_path):
+    """The README's seed-6.3 tables are exactly those the main command produces."""
+    from bsc_gym.cli import main
+
+    assert main(["bench", "seed-6.3", "--out", str(tmp_path), "--quiet"]) == 0
+    report = (tmp_path / "report.md").read_text()
+    assert table("seed-6.3-table") in report
+    assert table("seed-6.3-paired") in report
+
+
 def test_commands_are_single_lines_with_installs():
     main, tests = block("main-command").strip(), block("test-command").strip()
     assert "\n" not in main and "\n" not in tests
-    assert "pip install -e ." in main and "benchmarks/transition_learning.py" in main
-    assert tests.index("torch==2.13.0") < tests.index('pip install -e ".[dev,rl]"')
+    assert "pip install -e ." in main and main.endswith("bsc-gym bench seed-6.3 --out "
+                                                          "results/seed-6.3")
+    assert tests.index("torch==2.13.0") < tests.index('pip install -e ".[dev,rl,dist]"')
     assert tests.endswith("python -m pytest")
     ci = (ROOT / ".ci" / "run").read_text()
     assert "test-command" in ci  # CI runs the command it extracts from the README

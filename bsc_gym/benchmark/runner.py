@@ -62,8 +62,10 @@ def run_all(specs: Iterable[RunSpec], store: ResultStore, *, backend: str = "lok
         bar.close()
         return len(todo)
     jobs = n_jobs if n_jobs is not None else 2
+    streaming = backend != "ray"  # joblib's ray backend returns lists only
     with _backend(backend, address):
-        results: Iterator[Any] = Parallel(n_jobs=jobs, return_as="generator_unordered")(
+        results: Iterator[Any] | list[Any] = Parallel(
+            n_jobs=jobs, return_as="generator_unordered" if streaming else "list")(
             delayed(_run_and_store)(spec, root) for spec in todo)
         for _ in results:
             bar.update(1)
@@ -99,7 +101,13 @@ class _backend:
                 if self.address:
                     ray.init(address=self.address)
                 else:
-                    ray.init(num_cpus=2, include_dashboard=False, _node_ip_address="127.0.0.1")
+                    # A local instance on loopback only. Ray replaces 127.0.0.1 by the
+                    # machine's address unless told it runs without a cluster; the flag is
+                    # module state of ray's (private) constants, read at init.
+                    import ray._private.ray_constants as ray_constants
+
+                    ray_constants.ENABLE_RAY_CLUSTER = False
+                    ray.init(num_cpus=2, include_dashboard=False)
             register_ray()
             self._config = parallel_config(backend="ray")
         else:

@@ -49,7 +49,7 @@ def test_config_validation_messages():
     with pytest.raises(ValueError, match="low, high"):
         BSCConfig(low=1.0, high=-1.0)
     with pytest.raises(ValueError, match=r"Q: expected a value in \(0.142857, 1\), got 0.1"):
-        BSCController(MODEL, BSCConfig(Q=0.1))
+        BSCController(MODEL, BSCConfig(Q=0.1, transitions="learned"))
     with pytest.raises(ValueError, match="at least 2 subgoals"):
         BSCController(SubgoalModel.from_means([[0.0, 0.0]]))
 

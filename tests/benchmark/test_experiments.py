@@ -1,0 +1,44 @@
+import pandas as pd
+import pytest
+
+from bsc_gym.benchmark.experiments import EXPERIMENTS
+from bsc_gym.cli import main
+
+
+def test_seed_6_3_smoke_from_the_cli(tmp_path, capsys):
+    args = ["bench", "seed-6.3", "--out", str(tmp_path), "--operators", "2", "--cycles", "1",
+            "--backend", "sequential", "--quiet"]
+    assert main(args) == 0
+    summary = pd.read_csv(tmp_path / "summary.csv")
+    assert summary["condition"].tolist() == ["manual", "bsc"]
+    for col in ("n_operators", "cycle_time_s_mean", "sand_lb_per_min_mean",
+                "sand_kg_per_cycle_mean", "cycle_time_s_ci_low", "cycle_time_s_ci_high",
+                "sand_lb_per_min_ci_low", "sand_kg_per_cycle_ci_high"):
+        assert col in summary
+    assert summary["n_operators"].tolist() == [2, 2]
+    report = (tmp_path / "report.md").read_text()
+    assert "| manual |" in report and "63.17" in report and "fig_6_11_boxplots.png" in report
+    assert (tmp_path / "fig_6_11_boxplots.png").stat().st_size > 10_000
+    runs = sorted((tmp_path / "runs").glob("*.parquet"))
+    assert len(runs) == 4
+    mtimes = [r.stat().st_mtime for r in runs]
+    assert main(args) == 0  # resumes: nothing is run again
+    assert [r.stat().st_mtime for r in sorted((tmp_path / "runs").glob("*.parquet"))] == mtimes
+    assert "## Provenance" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["seed-6.2", "seed-6.5", "conflict", "seed-6.4"])
+def test_every_experiment_runs_small(tmp_path, name):
+    assert name in EXPERIMENTS
+    args = ["bench", name, "--out", str(tmp_path), "--operators", "2", "--cycles",
+            "3" if name != "seed-6.5" else "2", "--quiet"]
+    assert main(args) == 0
+    assert (tmp_path / "report.md").exists()
+    table = "final_matrix.csv" if name == "seed-6.5" else "summary.csv"
+    assert len(pd.read_csv(tmp_path / table)) >= 2
+
+
+def test_unknown_experiment(capsys):
+    assert main(["bench", "seed-9.9", "--quiet"]) == 2
+    assert "unknown experiment 'seed-9.9'" in capsys.readouterr().err

@@ -1,0 +1,110 @@
+import os
+import signal
+import socket
+import subprocess
+import sys
+import textwrap
+import time
+
+import pandas as pd
+import pytest
+
+from bsc_gym.benchmark import OperatorSpec, ResultStore, RunSpec, execute, run_all
+from bsc_gym.benchmark.runner import pending
+
+
+def specs(n=4, cycles=1):
+    return [RunSpec(experiment="test", condition="manual",
+                    operator=OperatorSpec(preset="skilled"), seed=100 + i, cycles=cycles)
+            for i in range(n)]
+
+
+def test_execute_is_a_pure_function_of_its_spec():
+    spec = specs(1)[0]
+    a, b = execute(spec), execute(spec)
+    pd.testing.assert_frame_equal(a, b)
+    assert a["cycle"].tolist() == [1] and a["run_id"].iloc[0] == spec.run_id
+    assert '"reaction_delay_s"' in a["traits_json"].iloc[0]
+
+
+def test_store_is_atomic_and_never_rewrites(tmp_path):
+    store = ResultStore(tmp_path)
+    rows = pd.DataFrame({"run_id": ["x"], "v": [1]})
+    assert store.write("x", rows) and not store.write("x", rows.assign(v=2))
+    assert store.load()["v"].tolist() == [1]
+    assert not list(store.runs.glob("*.tmp"))
+
+
+def test_rerun_skips_finished_runs(tmp_path):
+    store = ResultStore(tmp_path)
+    first = specs(2)
+    assert run_all(first, store, backend="sequential", progress=False) == 2
+    more = specs(4)
+    assert [s.run_id for s in pending(more, store)] == [s.run_id for s in more[2:]]
+    assert run_all(more + more, store, backend="loky", n_jobs=2, progress=False) == 2
+    rows = store.load()
+    assert sorted(rows["seed"]) == [100, 101, 102, 103]  # no duplicates, nothing dropped
+
+
+def test_an_interrupted_benchmark_resumes_without_loss_or_duplicates(tmp_path):
+    """Kill a sequential sweep half way (SIGKILL), then resume it."""
+    script = textwrap.dedent("""
+        import sys
+        from bsc_gym.benchmark import OperatorSpec, ResultStore, RunSpec, run_all
+        specs = [RunSpec(experiment="kill", condition="manual",
+                         operator=OperatorSpec(preset="skilled"), seed=200 + i, cycles=2)
+                 for i in range(6)]
+        run_all(specs, ResultStore(sys.argv[1]), backend="sequential", progress=False)
+    """)
+    proc = subprocess.Popen([sys.executable, "-c", script, str(tmp_path)])
+    store = ResultStore(tmp_path)
+    deadline = time.time() + 120
+    while len(store.done()) < 2 and time.time() < deadline:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    finished = store.done()
+    assert 2 <= len(finished) < 6, "the kill did not land half way"
+    before = {f: os.path.getmtime(store.runs / f"{f}.parquet") for f in finished}
+    subprocess.run([sys.executable, "-c", script, str(tmp_path)], check=True)
+    assert len(store.done()) == 6
+    for f, mtime in before.items():  # finished runs were not redone
+        assert os.path.getmtime(store.runs / f"{f}.parquet") == mtime
+    rows = store.load()
+    assert sorted(rows.drop_duplicates("run_id")["seed"]) == list(range(200, 206))
+    assert len(rows) == rows["run_id"].nunique() * 2  # two cycles per run, once each
+
+
+def test_dask_backend_on_a_local_cluster(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
+                                  dashboard_address=None, processes=True) as cluster:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        store = ResultStore(tmp_path)
+        assert run_all(specs(3), store, backend="dask", address=cluster.scheduler_address,
+                       progress=False) == 3
+    assert sorted(store.load()["seed"]) == [100, 101, 102]
+
+
+def test_ray_backend_local(tmp_path):
+    ray = pytest.importorskip("ray")
+    try:
+        store = ResultStore(tmp_path)
+        assert run_all(specs(2), store, backend="ray", progress=False) == 2
+        assert {n["NodeManagerAddress"] for n in ray.nodes()} == {"127.0.0.1"}
+        assert sorted(store.load()["seed"]) == [100, 101]
+    finally:
+        ray.shutdown()
+
+
+def test_unknown_backend():
+    with pytest.raises(ValueError, match="backend: expected one of"):
+        run_all(specs(1), ResultStore("/tmp/unused-bsc"), backend="mpi")
+
+
+def test_run_spec_validation():
+    with pytest.raises(ValueError, match="model_path"):
+        RunSpec(experiment="x", condition="bsc", operator=OperatorSpec(), seed=0, cycles=1)
+    with pytest.raises(ValueError, match="condition"):
+        RunSpec(experiment="x", condition="auto", operator=OperatorSpec(), seed=0, cycles=1)
+    assert socket.gethostbyname("localhost").startswith("127.")

@@ -1,0 +1,57 @@
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from bsc_gym.benchmark.stats import cohens_dz, mean_ci, n_for_power, paired, rank_biserial
+
+A = np.array([63.0, 55.0, 71.0, 48.0, 66.0, 59.0, 80.0, 52.0])
+B = np.array([33.0, 30.0, 41.0, 29.0, 35.0, 31.0, 36.0, 28.0])
+
+
+def test_paired_matches_scipy_and_hand_computation():
+    r = paired(A, B, n_boot=2000)
+    d = B - A
+    assert r.n == 8 and r.mean_diff == pytest.approx(d.mean())
+    assert r.t_p == pytest.approx(stats.ttest_rel(B, A).pvalue)
+    assert r.wilcoxon_p == pytest.approx(stats.wilcoxon(B, A).pvalue)
+    assert r.cohens_dz == pytest.approx(d.mean() / d.std(ddof=1))
+    assert r.pct_change == pytest.approx(100 * (B.mean() - A.mean()) / A.mean())
+    assert r.diff_ci[0] < r.mean_diff < r.diff_ci[1]
+    assert r.pct_ci[0] < r.pct_change < r.pct_ci[1]
+    assert r.rank_biserial == -1.0  # every operator faster
+
+
+def test_rank_biserial_hand_worked():
+    # differences +1, -2, +3: ranks 1, 2, 3 -> (1 + 3 - 2) / 6
+    assert rank_biserial([0, 0, 0], [1, -2, 3]) == pytest.approx(2 / 6)
+    assert rank_biserial([1, 2], [1, 2]) == 0.0
+
+
+def test_power_against_the_noncentral_t():
+    n = n_for_power(0.8)
+    crit = stats.t.ppf(0.975, n - 1)
+    power = stats.nct.sf(crit, n - 1, 0.8 * math.sqrt(n))
+    assert power >= 0.8
+    crit = stats.t.ppf(0.975, n - 2)
+    assert stats.nct.sf(crit, n - 2, 0.8 * math.sqrt(n - 1)) < 0.8
+    assert n_for_power(0.0) == math.inf
+    assert 10 <= n_for_power(1.0) <= 12  # textbook: 10 pairs (two-sided, 80 %) ~ 10-11
+
+
+def test_mean_ci_is_the_t_interval():
+    m, lo, hi = mean_ci(A)
+    want = stats.t.interval(0.95, len(A) - 1, loc=A.mean(), scale=stats.sem(A))
+    assert m == pytest.approx(A.mean()) and (lo, hi) == pytest.approx(want)
+    assert all(math.isnan(v) for v in mean_ci([])) and math.isnan(mean_ci([1.0])[1])
+    assert cohens_dz([1, 2, 3], [1, 2, 3]) == 0.0
+
+
+def test_paired_validates():
+    with pytest.raises(ValueError, match="at least 2 pairs"):
+        paired([1.0], [2.0])
+    with pytest.raises(ValueError, match="equal length"):
+        paired([1.0, 2.0], [1.0])
+    with pytest.raises(ValueError, match="finite"):
+        paired([1.0, np.nan], [1.0, 2.0])
