@@ -24,6 +24,7 @@ import pathlib
 
 import numpy as np
 
+from bsc_gym.benchmark import plots
 from bsc_gym.shared_control import BSCConfig, BSCController, SubgoalModel
 from bsc_gym.shared_control.intent import TransitionLearner, dade_angles
 from bsc_gym.toy import ToyOperator, ToyOperatorConfig, run_toy
@@ -83,44 +84,6 @@ def direct(
     return history
 
 
-def row_evolution(history: list[tuple[int, int, np.ndarray]], row: int) -> np.ndarray:
-    """The given row after each of its own updates (the uniform start first)."""
-    n = len(SUBGOALS)
-    rows = [np.full(n, 1.0 / n)] + [t[row] for i, _, t in history if i == row]
-    return np.array(rows)
-
-
-def plot(history, final: np.ndarray, path: pathlib.Path) -> None:
-    """Heatmaps of rows 1 and 3 over their updates and of the final matrix."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 3, figsize=(14.5, 4.4), constrained_layout=True)
-    labels = [str(k + 1) for k in range(len(SUBGOALS))]
-    for ax, row, fig_no in ((axes[0], 0, "6.16"), (axes[1], 2, "6.17")):
-        evo = row_evolution(history, row)
-        im = ax.imshow(evo, vmin=0, vmax=0.6, cmap="viridis", aspect="auto")
-        ax.set_title(f"row {row + 1} over its updates (cf. Fig. {fig_no})")
-        ax.set_xticks(range(len(labels)), labels)
-        ax.set_xlabel("to subgoal")
-        ax.set_ylabel("update (0 = uniform start)")
-        for (r, c), v in np.ndenumerate(evo):
-            ax.text(c, r, f"{v:.2f}", ha="center", va="center", fontsize=7, color="w")
-    im = axes[2].imshow(final, vmin=0, vmax=0.6, cmap="viridis")
-    axes[2].set_title("final matrix (cf. Fig. 6.18)")
-    axes[2].set_xticks(range(len(labels)), labels)
-    axes[2].set_yticks(range(len(labels)), labels)
-    axes[2].set_xlabel("to subgoal")
-    axes[2].set_ylabel("from subgoal")
-    for (r, c), v in np.ndenumerate(final):
-        axes[2].text(c, r, f"{v:.3f}", ha="center", va="center", fontsize=7, color="w")
-    fig.colorbar(im, ax=axes, shrink=0.8)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cycles", type=int, default=10)
@@ -160,7 +123,8 @@ def main(argv: list[str] | None = None) -> int:
     header = "update,from,to," + ",".join(f"T{r + 1}{c + 1}" for r in range(6) for c in range(6))
     np.savetxt(args.out / "transition_learning.csv", np.array(rows, dtype=float),
                delimiter=",", header=header, comments="", fmt="%.6g")
-    plot(history, final, args.out / "transition_learning.png")
+    plots.transition_evolution([t for _, _, t in history], [i for i, _, _ in history],
+                               [0, 2], args.out / "transition_learning.png")
     print(f"wrote {args.out / 'transition_learning.png'} and "
           f"{args.out / 'transition_learning.csv'}")
     return 0

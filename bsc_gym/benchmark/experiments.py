@@ -25,9 +25,10 @@ import pandas as pd
 from .. import __version__
 from ..human_models import make_operator, record_demonstration
 from ..human_models.presets import EVALUATION_SEED_BASE
+from ..human_models.recording import run_operator
 from ..shared_control import BSCConfig, Demonstration, SubgoalModel, learn_subgoals
 from . import plots
-from .protocol import LB_PER_KG, OperatorSpec, RunSpec
+from .protocol import LB_PER_KG, OperatorSpec, RunSpec, make_env
 from .runner import run_all
 from .stats import mean_ci, paired
 from .store import ResultStore
@@ -232,6 +233,8 @@ def seed_6_3(opts: Options) -> pathlib.Path:
                                           ("sand_lb_per_min", "sand moved [lb/min]")],
                                  opts.out / "fig_6_11_boxplots.png",
                                  "novices, manual vs BSC (cf. Fig. 6.11)")
+    traces = plots.joint_traces(joint_state_traces(opts, model_path),
+                                opts.out / "fig_6_10_traces.png")
     ref = DISSERTATION["seed-6.3"]
     lines = [
         "# seed-6.3: novices manual vs BSC (dissertation §6.3)", "",
@@ -256,10 +259,32 @@ def seed_6_3(opts: Options) -> pathlib.Path:
               "(1.25 -> 3.91 lb/min), 8 novices.", ""]
     if opts.counterbalance:
         lines += order_effect(per_op, opts) + [""]
-    lines += [f"![box plots]({fig.name})", ""] + provenance(opts, model_path)
+    lines += [f"![box plots]({fig.name})", "",
+              f"Normalized joint states, first 120 s (cf. Fig. 6.10): ![traces]({traces.name})",
+              ""] + provenance(opts, model_path)
     report = opts.out / "report.md"
     report.write_text("\n".join(lines) + "\n")
     return report
+
+
+def joint_state_traces(opts: Options, model_path: pathlib.Path
+                       ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Novice 0 unassisted, the skilled operator, novice 0 assisted (Fig. 6.10)."""
+    out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    cases = [("novice 0, manual", "manual", population(opts, 0), opts.seed_base + 100),
+             ("skilled operator", "manual", OperatorSpec(preset="skilled"),
+              opts.seed_base + 950),
+             ("novice 0 with BSC", "bsc", population(opts, 0), opts.seed_base + 300)]
+    for label, cond, op, seed in cases:
+        spec = RunSpec(experiment="traces", condition=cond, operator=op, seed=seed,
+                       cycles=opts.n_cycles,
+                       model_path=str(model_path) if cond != "manual" else None)
+        env = make_env(spec)
+        run = run_operator(env, op.build(float(env.unwrapped.dt)),  # type: ignore[attr-defined]
+                           cycles=opts.n_cycles, seed=seed)
+        env.close()
+        out[label] = (run.t, run.q)
+    return out
 
 
 def order_effect(per_op: pd.DataFrame, opts: Options) -> list[str]:
@@ -267,8 +292,8 @@ def order_effect(per_op: pd.DataFrame, opts: Options) -> list[str]:
     wide = per_op.pivot(index="operator_id", columns="condition", values="cycle_time_s")
     idx = {oid: int(oid.rsplit("-", 1)[1]) for oid in wide.index}
     gain = 100 * (wide["bsc"] - wide["manual"]) / wide["manual"]
-    first = gain[[idx[o] % 2 == 0 for o in gain.index]]
-    second = gain[[idx[o] % 2 == 1 for o in gain.index]]
+    first = gain[[idx[o] % 2 == 0 for o in gain.index]].dropna()
+    second = gain[[idx[o] % 2 == 1 for o in gain.index]].dropna()
     practice = f"on ({opts.practice_cycles} cycles)" if opts.practice_cycles else "off"
     return ["Order effect (cycle-time change, %): manual first "
             f"{fmt(first.mean(), 1)} (n={len(first)}), assisted first "

@@ -42,3 +42,15 @@ def test_every_experiment_runs_small(tmp_path, name):
 def test_unknown_experiment(capsys):
     assert main(["bench", "seed-9.9", "--quiet"]) == 2
     assert "unknown experiment 'seed-9.9'" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_counterbalanced_order_with_practice_reports_the_order_effect(tmp_path):
+    args = ["bench", "seed-6.3", "--out", str(tmp_path), "--operators", "2", "--cycles", "1",
+            "--counterbalance", "--practice-cycles", "3", "--quiet"]
+    assert main(args) == 0
+    report = (tmp_path / "report.md").read_text()
+    assert "Order effect" in report and "practice on (3.0 cycles)" in report
+    rows = pd.concat(pd.read_parquet(f) for f in (tmp_path / "runs").glob("*.parquet"))
+    stages = rows.drop_duplicates("run_id").sort_values("seed")
+    assert set(stages["condition"]) == {"manual", "bsc"}
