@@ -40,7 +40,11 @@ def _bench(args: argparse.Namespace) -> int:
                    backend=args.backend, jobs=args.jobs, address=args.address,
                    counterbalance=args.counterbalance, practice_cycles=args.practice_cycles,
                    progress=not args.quiet)
-    report = EXPERIMENTS[args.name](opts)
+    try:
+        report = EXPERIMENTS[args.name](opts)
+    except (ValueError, ImportError) as exc:
+        print(f"bsc-gym bench {args.name}: {exc}", file=sys.stderr)
+        return 2
     print(report.read_text())
     print(f"written to {out}/ (report: {report})")
     return 0

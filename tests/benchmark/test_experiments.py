@@ -39,9 +39,12 @@ def test_every_experiment_runs_small(tmp_path, name):
     assert len(pd.read_csv(tmp_path / table)) >= 2
 
 
-def test_unknown_experiment(capsys):
+def test_unknown_experiment_and_bad_options(capsys, tmp_path):
     assert main(["bench", "seed-9.9", "--quiet"]) == 2
     assert "unknown experiment 'seed-9.9'" in capsys.readouterr().err
+    assert main(["bench", "seed-6.3", "--out", str(tmp_path), "--cycles", "-1",
+                 "--quiet"]) == 2
+    assert "cycles" in capsys.readouterr().err
 
 
 @pytest.mark.slow
