@@ -105,6 +105,22 @@ def learned_model(opts: Options, name: str, *, cycles: int = 3,
     return model_path
 
 
+def fresh_plan(seed: int) -> Any:
+    """The task's plan on a fresh trench (for naming and scoring learned subgoals)."""
+    env = gym.make(ENV_ID)
+    env.reset(seed=seed)
+    plan = env.unwrapped.plan()  # type: ignore[attr-defined]
+    env.close()
+    return plan
+
+
+def write_report(opts: Options, lines: list[str]) -> pathlib.Path:
+    """Write ``report.md`` to the output folder."""
+    report = opts.out / "report.md"
+    report.write_text("\n".join(lines) + "\n")
+    return report
+
+
 def per_operator(rows: pd.DataFrame) -> pd.DataFrame:
     """One row per (condition, operator): mean cycle time, kg per cycle, lb per minute."""
     done = rows[rows["cycle"] > 0]
@@ -262,9 +278,7 @@ def seed_6_3(opts: Options) -> pathlib.Path:
     lines += [f"![box plots]({fig.name})", "",
               f"Normalized joint states, first 120 s (cf. Fig. 6.10): ![traces]({traces.name})",
               ""] + provenance(opts, model_path)
-    report = opts.out / "report.md"
-    report.write_text("\n".join(lines) + "\n")
-    return report
+    return write_report(opts, lines)
 
 
 def joint_state_traces(opts: Options, model_path: pathlib.Path
@@ -394,9 +408,7 @@ def seed_6_4(opts: Options) -> pathlib.Path:
     if len(figs) > 1:
         lines += [f"![subgoals]({figs[1].name})", ""]
     lines += provenance(opts, model_path, {"cycles per run": cycles})
-    report = opts.out / "report.md"
-    report.write_text("\n".join(lines) + "\n")
-    return report
+    return write_report(opts, lines)
 
 
 # ------------------------------------------------------------------ seed-6.5
@@ -420,10 +432,7 @@ def seed_6_5(opts: Options) -> pathlib.Path:
     row = rows[rows["run_id"] == spec.run_id].iloc[0]
     history = json.loads(row["extras_json"]).get("transitions", [])
     model = SubgoalModel.load_json(model_path)
-    env = gym.make(ENV_ID)
-    env.reset(seed=opts.seed_base + 650)
-    plan = env.unwrapped.plan()  # type: ignore[attr-defined]
-    env.close()
+    plan = fresh_plan(opts.seed_base + 650)
     dist = np.linalg.norm(model.means[:, None, :] - plan.q_norm[None], axis=2)
     names = [f"{k + 1}:{plan.names[int(dist[k].argmin())]}" for k in range(model.n_subgoals)]
     lines = ["# seed-6.5: learning the subgoal transitions (dissertation §6.5)", "",
@@ -453,9 +462,7 @@ def seed_6_5(opts: Options) -> pathlib.Path:
     else:
         lines += ["No transition cycle was detected.", ""]
     lines += provenance(opts, model_path)
-    report = opts.out / "report.md"
-    report.write_text("\n".join(lines) + "\n")
-    return report
+    return write_report(opts, lines)
 
 
 # ------------------------------------------------------------------ seed-6.2
@@ -466,10 +473,7 @@ def seed_6_2(opts: Options) -> pathlib.Path:
     opts = defaults(opts, 1, 3)
     model_path = learned_model(opts, "skilled")
     demo = Demonstration.from_parquet(opts.out / "demo_skilled.parquet")
-    env = gym.make(ENV_ID)
-    env.reset(seed=opts.seed_base + 900)
-    plan = env.unwrapped.plan()  # type: ignore[attr-defined]
-    env.close()
+    plan = fresh_plan(opts.seed_base + 900)
     rows = []
     for method in ("mcv", "opbs"):
         for alpha in (0.1, 1.0, 10.0, 100.0):
@@ -498,9 +502,7 @@ def seed_6_2(opts: Options) -> pathlib.Path:
              "Dissertation (Figs. 6.6-6.7): OPbS gives looser clusters than MCV on the same "
              "demonstration.", ""]
     lines += provenance(opts, model_path)
-    report = opts.out / "report.md"
-    report.write_text("\n".join(lines) + "\n")
-    return report
+    return write_report(opts, lines)
 
 
 # ------------------------------------------------------------------ conflict
@@ -553,9 +555,7 @@ def conflict(opts: Options) -> pathlib.Path:
         lines += t.attrs["stats"]
     pd.concat(tables).to_csv(opts.out / "summary.csv", index=False)
     lines += [""] + provenance(opts, model_path, {"hazard": json.dumps(task)})
-    report = opts.out / "report.md"
-    report.write_text("\n".join(lines) + "\n")
-    return report
+    return write_report(opts, lines)
 
 
 # ------------------------------------------------------------------ registry
