@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from dataclasses import replace
 from typing import Any
 
@@ -10,14 +9,14 @@ import gymnasium as gym
 import numpy as np
 
 from ...shared_control._checks import check_int
-from ..core import State, check_action
+from ..core import State, TaskEnv
 from .kinematics import ArmGeometry
 from .soil import SoilConfig
 from .task import OBS_HIGH, OBS_LOW, Plan, TaskConfig, TrenchLoadTask
 from .world_mujoco import ExcavatorConfig, ExcavatorWorld
 
 
-class ExcavatorTrenchLoadEnv(gym.Env):
+class ExcavatorTrenchLoadEnv(TaskEnv):
     """1/12-scale hydraulic excavator trenching and loading a truck (dissertation ch. 6).
 
     ## Description
@@ -102,7 +101,7 @@ class ExcavatorTrenchLoadEnv(gym.Env):
     - v0: first version.
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
+    reset_options = ("cycles", "soil")
 
     def __init__(
         self,
@@ -114,97 +113,41 @@ class ExcavatorTrenchLoadEnv(gym.Env):
         soil: SoilConfig | None = None,
         task: TaskConfig | None = None,
     ) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode: expected one of "
-                             f"{self.metadata['render_modes']} or None, got {render_mode!r}")
         cfg = config if config is not None else ExcavatorConfig()
         if soil is not None:
             cfg = replace(cfg, soil=soil)
         self.world = ExcavatorWorld(cfg)
-        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.world.dt))}
-        self.render_mode = render_mode
-        self.width = check_int("width", width, low=16)
-        self.height = check_int("height", height, low=16)
-        self.camera = camera
+        self._init_rendering(render_mode, width, height, camera)
         grid = self.world.grid
         self.task = TrenchLoadTask(self.world.dofs, ArmGeometry.from_model(self.world.model),
                                    container_depth_m=-grid.floor_z_m, config=task,
                                    truck_box=self.world.truck_box)
-        self.action_space: gym.spaces.Box = gym.spaces.Box(-1.0, 1.0, (4,), dtype=np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (4,), dtype=np.float32)
         self.observation_space = gym.spaces.Box(OBS_LOW.astype(np.float32),
                                                 OBS_HIGH.astype(np.float32), dtype=np.float32)
-        self._viewer: Any = None
-        self._state: State | None = None
 
-    # ------------------------------------------------------------ MujocoEnv-like API
-    @property
-    def model(self) -> Any:
-        """The ``mujoco.MjModel``."""
-        return self.world.model
+    # ------------------------------------------------------------ task hooks
+    def _world_options(self, options: dict[str, Any]) -> dict[str, Any]:
+        return {"soil": options.get("soil")}
 
-    @property
-    def data(self) -> Any:
-        """The ``mujoco.MjData``."""
-        return self.world.data
-
-    @property
-    def frame_skip(self) -> int:
-        """Physics steps per control step."""
-        return self.world.frame_skip
-
-    @property
-    def dt(self) -> float:
-        """Control period [s]."""
-        return self.world.dt
-
-    # ------------------------------------------------------------ gymnasium API
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        """Reset; ``options``: ``cycles`` (end after k cycles), ``soil`` (saved state)."""
-        super().reset(seed=seed)
-        options = dict(options or {})
-        unknown = sorted(set(options) - {"cycles", "soil"})
-        if unknown:
-            raise ValueError(f"options: unknown key(s) {unknown}; expected 'cycles', 'soil'")
+    def _on_reset(self, state: State, options: dict[str, Any]) -> None:
         cycles = options.get("cycles")
         if cycles is not None:
             check_int("options['cycles']", cycles, low=1)
-        world_seed = int(self.np_random.integers(2**31))
-        state = self.world.reset(seed=world_seed, options={"soil": options.get("soil")})
         self.task.reset_episode(cycles, self.np_random)
-        self._state = state
-        return self._observe(state), self._info(state, [], {}, 0)
 
-    def step(self, action: Any):
-        """Apply the joystick action for one control period (``dt`` = 0.05 s)."""
-        if self._state is None:
-            raise RuntimeError("ExcavatorTrenchLoadEnv: call reset() before step()")
-        command, clipped = check_action(action, self.action_space)
-        state = self.world.apply(command)
-        self._state = state
+    def _on_step(self, state: State, clipped: int) -> tuple[float, dict[str, float],
+                                                             list[str], bool]:
         reward, terms, events = self.task.update(state, self.dt)
         self.task.metrics.clipped_actions += clipped
-        info = self._info(state, events, terms, clipped)
-        if self.render_mode == "human":
-            self.render()
-        return self._observe(state), reward, bool(self.task.done), False, info
+        return reward, terms, events, bool(self.task.done)
 
     def _observe(self, state: State) -> np.ndarray:
         assert self.world.soil is not None
         return self.task.observation(state, self.world.soil)
 
-    def _info(self, state: State, events: list[str], terms: dict[str, float],
-              clipped: int) -> dict[str, Any]:
-        info = {
-            "q": self.world.dofs.normalize(state.q),
-            "qd": self.world.dofs.normalize_rate(state.qd),
-            "t": state.t,
-            "command": state.command,
-            "clipped": clipped,
-            "events": events,
-            "metrics": self.task.metrics.as_dict(),
-        }
-        info.update(terms)
-        return info
+    def _metrics(self) -> dict[str, Any]:
+        return self.task.metrics.as_dict()
 
     def plan(self, cut_depth_m: float | None = None) -> Plan:
         """Ground-truth subgoals for the current soil: for human models only.
@@ -219,33 +162,3 @@ class ExcavatorTrenchLoadEnv(gym.Env):
     def soil_state(self) -> dict[str, Any]:
         """Saved soil, for ``reset(options={"soil": ...})`` (resume a session)."""
         return self.world.soil_state()
-
-    def render(self) -> np.ndarray | None:
-        """``rgb_array``: a ``(height, width, 3)`` frame; ``human``: a viewer window."""
-        if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; set render_mode.")
-            return None
-        if self._state is None:
-            raise RuntimeError("ExcavatorTrenchLoadEnv: call reset() before render()")
-        if self.render_mode == "rgb_array":
-            return self.world.render(self.width, self.height, self.camera)
-        if not os.environ.get("DISPLAY") and os.name != "nt":
-            raise RuntimeError("render_mode='human' needs a display; use 'rgb_array'")
-        import mujoco.viewer
-
-        if self._viewer is None:
-            self._viewer = mujoco.viewer.launch_passive(self.model, self.data)
-        self._viewer.sync()
-        return None
-
-    def close(self) -> None:
-        """Close the viewer and the renderer."""
-        if self._viewer is not None:
-            self._viewer.close()
-            self._viewer = None
-        self.world.close()
-
-    def __getstate__(self) -> dict[str, Any]:
-        state = self.__dict__.copy()
-        state["_viewer"] = None
-        return state
