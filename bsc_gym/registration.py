@@ -64,6 +64,12 @@ ENV_TABLE: tuple[EnvEntry, ...] = (
         max_episode_steps=12_000,
         description="1/12 hydraulic excavator digs a trench and loads a truck (MuJoCo)",
     ),
+    EnvEntry(
+        "bsc/QuadrotorAcrobatics-v0",
+        "bsc_gym.envs.quadrotor.quadrotor_v0:QuadrotorAcrobaticsEnv",
+        max_episode_steps=12_000,
+        description="planar quadrotor flies a diamond with a flip and an inverted flip",
+    ),
 )
 
 

@@ -97,6 +97,24 @@ class State:
     sensors: dict[str, Any] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class Plan:
+    """A task's ground-truth subgoal sequence (for human models only).
+
+    Attributes:
+        names: subgoal names, in the order of one cycle.
+        q: ``(n, m)`` configurations (physical units).
+        q_norm: the same, normalized to [-1, 1] (the subgoal space of ``info["q"]``).
+        points: ``(n, 3)`` task-space positions [m] (the excavator's cutting edge, the
+            quadrotor's centre).
+    """
+
+    names: tuple[str, ...]
+    q: FloatArray
+    q_norm: FloatArray
+    points: FloatArray
+
+
 class World(Protocol):
     """A simulated or real robot that a task env commands (DESIGN.md)."""
 

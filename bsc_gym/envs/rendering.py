@@ -54,3 +54,35 @@ class OffscreenRenderer:
     def close(self) -> None:
         """Free the GL resources."""
         self._renderer.close()
+
+
+class RendersOffscreen:
+    """Mixin for worlds with a MuJoCo ``model``: a lazily built, size-checked renderer.
+
+    The renderer holds GL resources: it is dropped when the world is pickled and freed by
+    :meth:`close`.
+    """
+
+    model: mujoco.MjModel
+    _renderer: OffscreenRenderer | None = None
+
+    def offscreen(self, width: int, height: int) -> tuple[OffscreenRenderer, bool]:
+        """The renderer for ``width x height`` and whether it was just (re)built."""
+        r = self._renderer
+        if r is not None and (r.width, r.height) == (width, height):
+            return r, False
+        if r is not None:
+            r.close()
+        self._renderer = OffscreenRenderer(self.model, width, height)
+        return self._renderer, True
+
+    def close(self) -> None:
+        """Free the renderer."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        return state

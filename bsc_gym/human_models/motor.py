@@ -150,12 +150,13 @@ class DeadZone:
 
 @dataclass
 class Gain:
-    """Scales the deflection by ``gain`` (clipped to [-1, 1])."""
+    """Scales the deflection by ``gain`` (one value, or one per axis; clipped to [-1, 1])."""
 
-    gain: float = 1.0
+    gain: float | tuple[float, ...] = 1.0
 
     def __post_init__(self) -> None:
-        check_real("gain", self.gain, low=0.0)
+        for g in np.atleast_1d(self.gain):
+            check_real("gain", float(g), low=0.0)
 
     def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
         pass

@@ -13,6 +13,7 @@ from ..shared_control._checks import check_int, check_real
 from .motor import (
     AxisLimit,
     DeadZone,
+    Gain,
     IntermittentCorrection,
     Laggy,
     MotorChain,
@@ -25,14 +26,53 @@ from .motor import (
 )
 from .planner import PlanFollower, PlannerTraits
 
-#: Indices of the excavator observation the operator reads (see the env's docstring).
-Q_SLICE = slice(0, 4)
-QD_SLICE = slice(4, 8)
-HAZARD_FLAG, HAZARD_ANGLE = 17, 18
-#: Excavator joint motion at full rate in normalized units per second (rate x 2 / range:
-#: swing 1.0 rad/s over 3.2 rad, boom 0.5 over 1.8, stick 0.7 over 2.0, bucket 1.0 over
-#: 3.9): how an operator turns the motion it sees into motion of the pose it pictures.
-EXCAVATOR_RATE_TO_NORM = (0.625, 0.556, 0.7, 0.513)
+
+@dataclass(frozen=True)
+class ObservationLayout:
+    """Where an operator reads its machine in a task's observation.
+
+    Attributes:
+        q: slice of the normalized configuration.
+        qd: slice of the normalized rates (fractions of the largest commanded rate).
+        rate_to_norm: per DOF, normalized position units per second that a rate of 1
+            stands for (rate x 2 / range): how the operator turns the motion it sees into
+            motion of the pose it pictures.
+        hazard: indices ``(flag, angle)`` of a hazard in the swing path, or ``None``.
+        swing_rad_per_unit: radians per normalized unit of the swing DOF (hazards).
+        ignore_below: per DOF, errors smaller than this [normalized] are not corrected
+            at all (a pilot uses the pitch-rate stick for flips, not to level a tilt the
+            flight controller makes); ``None``: every error is.
+        anticipation_cap: per DOF, the largest rate [normalized units / s] the operator
+            extrapolates (its forward model is of ordinary motion, not of a spin);
+            ``None``: no cap.
+    """
+
+    q: slice
+    qd: slice
+    rate_to_norm: tuple[float, ...]
+    hazard: tuple[int, int] | None = None
+    swing_rad_per_unit: float = 1.0
+    ignore_below: tuple[float, ...] | None = None
+    anticipation_cap: tuple[float, ...] | None = None
+
+    @property
+    def dim(self) -> int:
+        """Number of DOF."""
+        return len(self.rate_to_norm)
+
+
+#: The excavator's observation (see its docstring): swing 1.0 rad/s over 3.2 rad, boom
+#: 0.5 over 1.8, stick 0.7 over 2.0, bucket 1.0 over 3.9; hazard at 17-18.
+EXCAVATOR = ObservationLayout(slice(0, 4), slice(4, 8), (0.625, 0.556, 0.7, 0.513),
+                              hazard=(17, 18), swing_rad_per_unit=1.6)
+#: The quadrotor's: x 1.5 m/s over 3 m, z 1.0 over 2.5 m, pitch 6 pi rad/s over 4 pi.
+#: A flip is flown like a self-levelling acro flip: the pitch-rate stick is held until
+#: the turn is half done (pitch error below pi = 0.5 normalized) and the flight
+#: controller levels out at the next upright attitude.
+QUADROTOR = ObservationLayout(slice(0, 3), slice(3, 6), (1.0, 0.8, 3.0),
+                              ignore_below=(0.0, 0.0, 0.5),
+                              anticipation_cap=(0.6, 0.6, 0.3))
+LAYOUTS = {"excavator": EXCAVATOR, "quadrotor": QUADROTOR}
 
 
 @dataclass(frozen=True)
@@ -50,6 +90,8 @@ class OperatorTraits:
         dead_zone: smallest deflection made.
         motor_noise: signal-dependent noise sigma (0.05-0.3).
         wrong_direction_per_s: rate of pushing an axis the wrong way.
+        axis_gain: per-axis deflection scale (``None``: 1), e.g. a beginner's rate setting
+            on a pitch-rate stick.
         laggy_p: probability of repeating the last action (synthetic pilot; 0 off).
         noisy_p: probability of a random action (synthetic pilot; 0 off).
         hazard_response: on a swing heading into a hazard, ``"stop"`` (let go of both
@@ -72,6 +114,7 @@ class OperatorTraits:
     dead_zone: float = 0.02
     motor_noise: float = 0.05
     wrong_direction_per_s: float = 0.0
+    axis_gain: tuple[float, ...] | None = None
     laggy_p: float = 0.0
     noisy_p: float = 0.0
     hazard_response: str = "stop"
@@ -122,6 +165,8 @@ def motor_chain(traits: OperatorTraits) -> MotorChain:
         chain.append(MotorNoise(traits.motor_noise))
     if traits.dead_zone > 0:
         chain.append(DeadZone(traits.dead_zone))
+    if traits.axis_gain is not None:
+        chain.append(Gain(tuple(traits.axis_gain)))
     if traits.reaction_delay_s > 0:
         chain.append(ReactionDelay(traits.reaction_delay_s))
     if traits.laggy_p > 0:
@@ -164,16 +209,12 @@ class ScriptedOperator:
         operator_id: stable id recorded with results.
         dt: control period [s] of the env it operates.
         skilled: the traits practice converges to (for ``practice_cycles``).
-        swing_rad_per_unit: radians per normalized unit of the swing joint (the
-            excavator's swing range is 3.2 rad).
-        rate_to_norm: per joint, normalized units per second that ``obs[4:8] = 1``
-            stands for.
+        layout: where the machine is in the observation (default: the excavator's).
     """
 
     def __init__(self, traits: OperatorTraits, operator_id: str = "scripted",
                  dt: float = 0.05, skilled: OperatorTraits | None = None,
-                 swing_rad_per_unit: float = 1.6,
-                 rate_to_norm: tuple[float, ...] = EXCAVATOR_RATE_TO_NORM) -> None:
+                 layout: ObservationLayout = EXCAVATOR) -> None:
         self.start_traits = traits
         self.current = traits
         self.operator_id = operator_id
@@ -183,9 +224,8 @@ class ScriptedOperator:
         self.chain = motor_chain(traits)
         self._rng = np.random.default_rng(0)
         self._hazard_timer = math.inf
-        self._swing_scale = check_real("swing_rad_per_unit", swing_rad_per_unit, low=0.0,
-                                       low_open=True)
-        self._rate_to_norm = np.asarray(rate_to_norm, dtype=np.float64)
+        self.layout = layout
+        self._rate_to_norm = np.asarray(layout.rate_to_norm, dtype=np.float64)
 
     def traits(self) -> dict[str, Any]:
         """Trait values (the starting ones when practice is on)."""
@@ -198,20 +238,29 @@ class ScriptedOperator:
         self.planner = PlanFollower(self.current.planner)
         self.planner.reset(self._rng, plan)
         self.chain = motor_chain(self.current)
-        self.chain.reset(self._rng, self.dt, 4)
+        m = self.layout.dim
+        self.chain.reset(self._rng, self.dt, m)
         self._hazard_timer = math.inf
-        self._pushed = np.zeros(4)
-        self._stuck_s = np.zeros(4)
-        self._blocked_s = np.zeros(4)
+        self._pushed = np.zeros(m)
+        self._stuck_s = np.zeros(m)
+        self._blocked_s = np.zeros(m)
 
     def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
-        """Joystick command in [-1, 1]^4 for this step."""
+        """Device command in [-1, 1]^m for this step."""
         obs = np.asarray(observation, dtype=np.float64)
-        q_seen = self.planner.perceive(obs[Q_SLICE], obs[QD_SLICE] * self._rate_to_norm)
+        lay = self.layout
+        motion = obs[lay.qd] * self._rate_to_norm
+        if lay.anticipation_cap is not None:
+            cap = np.asarray(lay.anticipation_cap)
+            motion = np.clip(motion, -cap, cap)
+        q_seen = self.planner.perceive(obs[lay.q], motion)
         intent, cycle_done = self.planner.intend(q_seen, self.dt)
+        if lay.ignore_below is not None:
+            intent = np.where(np.abs(self.planner.aim - q_seen) < lay.ignore_below, 0.0,
+                              intent)
         if cycle_done and self.start_traits.practice_cycles is not None:
             self._practise(self.planner.cycle)
-        intent = self._unstick(intent, obs[QD_SLICE])
+        intent = self._unstick(intent, obs[lay.qd])
         u = self.chain(intent)
         self._pushed = u
         u = self._avoid_hazard(obs, q_seen, u)
@@ -234,16 +283,17 @@ class ScriptedOperator:
         self.current = practised(self.start_traits, self._skilled, cycles)
         self.planner.traits = self.current.planner
         self.chain = motor_chain(self.current)
-        self.chain.reset(self._rng, self.dt, 4)
+        self.chain.reset(self._rng, self.dt, self.layout.dim)
 
     def _avoid_hazard(self, obs: np.ndarray, q_seen: np.ndarray, u: np.ndarray) -> np.ndarray:
         """After a reaction delay, stop (or back away from) a swing heading into a hazard."""
-        if obs.shape[0] <= HAZARD_ANGLE or obs[HAZARD_FLAG] < 0.5:
+        hazard = self.layout.hazard
+        if hazard is None or obs.shape[0] <= hazard[1] or obs[hazard[0]] < 0.5:
             self._hazard_timer = math.inf
             return u
-        gap = float(obs[HAZARD_ANGLE] - q_seen[0])  # normalized swing units
+        gap = float(obs[hazard[1]] - q_seen[0])  # normalized swing units
         toward = np.sign(gap) == np.sign(u[0]) and u[0] != 0.0
-        close = abs(gap) * self._swing_scale <= self.current.hazard_margin_rad
+        close = abs(gap) * self.layout.swing_rad_per_unit <= self.current.hazard_margin_rad
         if not (toward and close):
             self._hazard_timer = math.inf if not close else self._hazard_timer
             return u
@@ -261,8 +311,9 @@ class ScriptedOperator:
 class NoopOperator:
     """Gives no input at all (a baseline)."""
 
-    def __init__(self, operator_id: str = "noop") -> None:
+    def __init__(self, operator_id: str = "noop", dim: int = 4) -> None:
         self.operator_id = operator_id
+        self.dim = dim
 
     def traits(self) -> dict[str, Any]:
         """No parameters."""
@@ -273,4 +324,4 @@ class NoopOperator:
 
     def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         """All axes at rest."""
-        return np.zeros(4, dtype=np.float32)
+        return np.zeros(self.dim, dtype=np.float32)

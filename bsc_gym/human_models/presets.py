@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from .base import Operator
-from .operator import NoopOperator, OperatorTraits, ScriptedOperator
+from .operator import LAYOUTS, NoopOperator, OperatorTraits, ScriptedOperator
 from .planner import PlannerTraits
 
 #: Population seeds used to calibrate the trait distributions (never for evaluation).
@@ -93,22 +93,42 @@ def with_overrides(base: OperatorTraits, **overrides: Any) -> OperatorTraits:
     return dataclasses.replace(base, planner=planner, **own)
 
 
+#: Task-specific traits of the presets: a novice pilot flies its pitch-rate stick at a
+#: beginner's 60 % rate setting (11 rad/s); with a 0.25-0.5 s reaction delay the full
+#: 19 rad/s would turn every flip into a double one.
+TASK_TRAITS: dict[str, dict[str, dict[str, Any]]] = {
+    "excavator": {},
+    "quadrotor": {"novice": {"axis_gain": (1.0, 1.0, 0.6)}},
+}
+
+
+def _layout(task: str) -> Any:
+    if task not in LAYOUTS:
+        raise ValueError(f"task: expected one of {sorted(LAYOUTS)}, got {task!r}")
+    return LAYOUTS[task]
+
+
 def make_operator(name: str, seed: int | None = None, *, dt: float = 0.05,
-                  operator_id: str | None = None, **overrides: Any) -> Operator:
+                  operator_id: str | None = None, task: str = "excavator",
+                  **overrides: Any) -> Operator:
     """A preset operator (``skilled``, ``novice``, ``laggy``, ``noisy``, ``noop``).
 
-    ``seed`` only names it (its randomness comes from ``reset(seed=...)``).
+    ``task`` (``"excavator"`` or ``"quadrotor"``) says where it reads its machine in the
+    observation; ``seed`` only names it (its randomness comes from ``reset(seed=...)``).
     """
     if name not in PRESETS:
         raise ValueError(f"name: unknown operator preset {name!r}; expected one of "
                          f"{sorted(PRESETS)}")
+    layout = _layout(task)
     oid = operator_id or (name if seed is None else f"{name}-{seed}")
     base = PRESETS[name]
     if base is None:
         if overrides:
             raise ValueError(f"overrides: the noop operator has no traits, got {overrides}")
-        return NoopOperator(oid)
-    return ScriptedOperator(with_overrides(base, **overrides), oid, dt=dt, skilled=SKILLED)
+        return NoopOperator(oid, dim=layout.dim)
+    task_traits = TASK_TRAITS[task].get(name, {})
+    return ScriptedOperator(with_overrides(base, **{**task_traits, **overrides}), oid, dt=dt,
+                            skilled=SKILLED, layout=layout)
 
 
 def _draw(rng: np.random.Generator, spec: tuple[str, Any, Any]) -> Any:
@@ -123,7 +143,7 @@ def _draw(rng: np.random.Generator, spec: tuple[str, Any, Any]) -> Any:
     raise ValueError(f"distribution: unknown kind {kind!r}")
 
 
-def novice_population(n: int, seed: int, *, dt: float = 0.05,
+def novice_population(n: int, seed: int, *, dt: float = 0.05, task: str = "excavator",
                       **overrides: Any) -> list[ScriptedOperator]:
     """``n`` novices with traits drawn from :data:`NOVICE_DISTRIBUTIONS`.
 
@@ -132,12 +152,14 @@ def novice_population(n: int, seed: int, *, dt: float = 0.05,
     """
     if n < 1:
         raise ValueError(f"n: expected at least 1 operator, got {n}")
+    layout = _layout(task)
     rng = np.random.default_rng(seed)
     people = []
     for i in range(n):
         drawn = {k: _draw(rng, spec) for k, spec in NOVICE_DISTRIBUTIONS.items()}
+        drawn.update(TASK_TRAITS[task].get("novice", {}))
         drawn.update(overrides)
         traits = with_overrides(NOVICE, **drawn)
         people.append(ScriptedOperator(traits, f"novice-s{seed}-{i:02d}", dt=dt,
-                                       skilled=SKILLED))
+                                       skilled=SKILLED, layout=layout))
     return people

@@ -107,7 +107,7 @@ def test_trench_deepens_and_the_plan_follows(env):
     assert 0 < depth[0] < depth[1] < depth[2]
     plan3 = base.plan()
     pen = plan0.names.index("penetrate")
-    assert plan3.tip[pen, 2] < plan0.tip[pen, 2] - 0.01  # the subgoal moved down
+    assert plan3.points[pen, 2] < plan0.points[pen, 2] - 0.01  # the subgoal moved down
 
 
 def dig_in(soil, depth_m, steps=60):
@@ -255,7 +255,7 @@ def test_cycles_option_terminates_and_soil_option_resumes():
     other = gym.make(ENV_ID)
     other.reset(seed=9, options={"soil": saved})
     np.testing.assert_array_equal(other.unwrapped.world.soil.h, saved["heights_m"])
-    assert other.unwrapped.plan().tip[1, 2] == pytest.approx(base.plan().tip[1, 2])
+    assert other.unwrapped.plan().points[1, 2] == pytest.approx(base.plan().points[1, 2])
     with pytest.raises(ValueError, match=r"options: unknown key\(s\) \['cyclez'\]"):
         env.reset(options={"cyclez": 2})
     with pytest.raises(ValueError, match="options\\['cycles'\\]"):

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from ...shared_control._checks import FloatArray, check_real
-from ..core import DofSet, State
+from ..core import DofSet, Plan, State
 from .kinematics import ArmGeometry
 from .soil import SoilGrid
 
@@ -76,23 +76,6 @@ class TaskConfig:
                                  f"got {getattr(self, name)}")
         check_real("hazard_duration_s", self.hazard_duration_s, low=0.0, low_open=True)
         check_real("hazard_half_width_rad", self.hazard_half_width_rad, low=0.0, low_open=True)
-
-
-@dataclass(frozen=True)
-class Plan:
-    """The task's ground-truth subgoal sequence (for human models only).
-
-    Attributes:
-        names: subgoal names (:data:`SUBGOALS`).
-        q: ``(7, 4)`` joint configurations [rad].
-        q_norm: the same, normalized to [-1, 1] (the subgoal space of ``info["q"]``).
-        tip: ``(7, 3)`` cutting-edge positions [m].
-    """
-
-    names: tuple[str, ...]
-    q: FloatArray
-    q_norm: FloatArray
-    tip: FloatArray
 
 
 @dataclass

@@ -17,7 +17,7 @@ import numpy as np
 
 from ...shared_control._checks import FloatArray, check_int, check_real
 from ..core import DofSet, DofSpec, State
-from ..rendering import OffscreenRenderer
+from ..rendering import RendersOffscreen
 from .hydraulics import DEFAULT_AXES, AxisConfig, Hydraulics
 from .soil import EarthmovingEquation, GridSpec, SoilConfig, SoilGrid, retained_volume_m3
 
@@ -76,7 +76,7 @@ def _as_slice(ids: list[int]) -> slice:
     return slice(first, first + len(ids))
 
 
-class ExcavatorWorld:
+class ExcavatorWorld(RendersOffscreen):
     """MuJoCo excavator with hydraulic axes and a cut/fill/spill soil model.
 
     Attributes:
@@ -137,7 +137,6 @@ class ExcavatorWorld:
         self._truck_area = float(4 * inner[0] * inner[1])
         self._truck_geom = model.geom("truck_load").id
         self._payload_geom = model.geom("payload").id
-        self._renderer: OffscreenRenderer | None = None
         self._uploaded = -1
         self.soil: SoilGrid | None = None
 
@@ -343,11 +342,8 @@ class ExcavatorWorld:
     def render(self, width: int, height: int, camera: str = "overview") -> np.ndarray:
         """RGB frame of the scene; the soil heightmap is re-uploaded when it changed."""
         m = self.model
-        if self._renderer is None or (self._renderer.width, self._renderer.height) != (
-                width, height):
-            if self._renderer is not None:
-                self._renderer.close()
-            self._renderer = OffscreenRenderer(m, width, height)
+        renderer, fresh = self.offscreen(width, height)
+        if fresh:
             self._uploaded = -1
         assert self.soil is not None
         if self.soil.version != self._uploaded:
@@ -356,23 +352,16 @@ class ExcavatorWorld:
             data = np.clip((self.soil.h - g.floor_z_m) / span, 0.0, 1.0)
             adr = m.hfield_adr[self._hfield]
             m.hfield_data[adr: adr + data.size] = data.ravel().astype(np.float32)
-            self._renderer.upload_hfield(self._hfield)
+            renderer.upload_hfield(self._hfield)
             self._uploaded = self.soil.version
         level = self.truck_m3 / self._truck_area
         m.geom_size[self._truck_geom, 2] = max(0.5 * level, 1e-4)
         m.geom_pos[self._truck_geom, 2] = 0.01 + 0.5 * level
         m.geom_size[self._payload_geom, 2] = max(0.025 * self.bucket_m3 /
                                                  self.config.soil.bucket_capacity_m3, 1e-4)
-        return self._renderer.render(self.data, camera)
-
-    def close(self) -> None:
-        """Free the renderer."""
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        return renderer.render(self.data, camera)
 
     def __getstate__(self) -> dict[str, Any]:
-        state = self.__dict__.copy()
-        state["_renderer"] = None
+        state = super().__getstate__()
         state["_uploaded"] = -1
         return state

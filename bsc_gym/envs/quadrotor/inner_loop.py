@@ -1,0 +1,115 @@
+"""Inner-loop flight controller: velocity commands (v_x, v_z, omega_y) -> rotor thrusts.
+
+Coordinated control, as the dissertation describes for drones: the pilot commands the
+vehicle's velocity in the plane and its pitch rate; this controller turns them into the
+two rotor thrusts, every control period.
+
+- Velocity mode (``|omega*|`` small): the desired acceleration ``a = k_v (v* - v)`` sets
+  the attitude, ``pitch_ref = atan2(a_x, g + a_z)`` (within +-``max_tilt``), taken at the
+  multiple of 2 pi nearest the current pitch, so that after a flip the vehicle levels out
+  where it is instead of unwinding; the collective thrust ``m (g + a_z) / cos(tilt)``.
+- Rate (acro) mode (``|omega*|`` above ``rate_deadband``): the pitch reference integrates
+  the commanded rate, with no attitude limit, so a held command flips the vehicle through
+  any angle; while it is past 75 deg of tilt the collective drops to
+  ``flip_thrust`` of hover (full thrust there would drive it into the ground).
+- Attitude: ``torque = I (k_p (pitch_ref - pitch) + k_d (omega_ref - omega))``; the
+  thrusts ``C / 2 +- torque / (2 L)`` are clipped to ``[0, max_thrust]`` per rotor.
+
+Pitch is unwrapped (it counts whole turns), which is what makes flips subgoals.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...shared_control._checks import FloatArray, check_real
+
+G = 9.81
+
+
+@dataclass(frozen=True)
+class InnerLoopConfig:
+    """Gains and limits (units in the names)."""
+
+    max_speed_x_m_s: float = 1.5
+    max_speed_z_m_s: float = 1.0
+    max_rate_rad_s: float = 6 * math.pi
+    k_v_per_s: float = 3.0
+    max_tilt_rad: float = math.radians(40.0)
+    k_p_per_s2: float = 225.0
+    k_d_per_s: float = 30.0
+    rate_deadband: float = 0.1
+    flip_thrust: float = 0.6
+
+    def __post_init__(self) -> None:
+        if self.max_rate_rad_s <= 2 * math.pi:
+            raise ValueError(f"max_rate_rad_s: expected more than 2 pi (a flip in under a "
+                             f"second), got {self.max_rate_rad_s}")
+        for name in ("max_speed_x_m_s", "max_speed_z_m_s", "max_rate_rad_s", "k_v_per_s",
+                     "k_p_per_s2", "k_d_per_s"):
+            check_real(name, getattr(self, name), low=0.0, low_open=True)
+        check_real("max_tilt_rad", self.max_tilt_rad, low=0.0, high=math.pi / 2, low_open=True)
+        check_real("rate_deadband", self.rate_deadband, low=0.0, high=1.0)
+        check_real("flip_thrust", self.flip_thrust, low=0.0, high=2.0)
+
+
+class InnerLoop:
+    """The controller of one vehicle.
+
+    Args:
+        config: gains and limits.
+        mass_kg: vehicle mass.
+        inertia_kg_m2: pitch inertia.
+        arm_m: rotor distance from the centre along the body x axis.
+        max_thrust_n: per-rotor thrust limit.
+        dt: control period [s].
+    """
+
+    def __init__(self, config: InnerLoopConfig, mass_kg: float, inertia_kg_m2: float,
+                 arm_m: float, max_thrust_n: float, dt: float) -> None:
+        self.config = config
+        self.mass, self.inertia, self.arm = mass_kg, inertia_kg_m2, arm_m
+        self.max_thrust, self.dt = max_thrust_n, dt
+        self.scale = np.array([config.max_speed_x_m_s, config.max_speed_z_m_s,
+                               config.max_rate_rad_s])
+        self.reset(0.0)
+
+    def reset(self, pitch: float) -> None:
+        """Start holding attitude ``pitch``."""
+        self.pitch_ref = float(pitch)
+
+    def thrusts(self, command: FloatArray, vel: FloatArray, pitch: float,
+                rate: float) -> FloatArray:
+        """Rotor thrusts ``(left, right)`` [N] for ``command`` in [-1, 1]^3.
+
+        ``vel`` is ``(v_x, v_z)`` [m/s], ``pitch`` the unwrapped pitch [rad], ``rate`` its
+        rate [rad/s].
+        """
+        cfg = self.config
+        target = self.scale * np.clip(command, -1.0, 1.0)
+        ax = cfg.k_v_per_s * (target[0] - vel[0])
+        az = cfg.k_v_per_s * (target[1] - vel[1])
+        turns = round(pitch / (2 * math.pi))
+        tilt = pitch - 2 * math.pi * turns  # wrapped to (-pi, pi]
+        if abs(command[2]) > cfg.rate_deadband:  # acro: follow the commanded rate
+            rate_ref = float(target[2])
+            self.pitch_ref += rate_ref * self.dt
+            # keep the reference within reach (a blocked rotation must not wind up)
+            self.pitch_ref = min(max(self.pitch_ref, pitch - 1.0), pitch + 1.0)
+        else:
+            rate_ref = 0.0
+            level = math.atan2(ax, G + az)
+            level = min(max(level, -cfg.max_tilt_rad), cfg.max_tilt_rad)
+            self.pitch_ref = level + 2 * math.pi * turns
+        if abs(tilt) > math.radians(75):
+            collective = cfg.flip_thrust * self.mass * G
+        else:
+            collective = self.mass * (G + az) / max(math.cos(tilt), 0.26)
+        torque = self.inertia * (cfg.k_p_per_s2 * (self.pitch_ref - pitch)
+                                 + cfg.k_d_per_s * (rate_ref - rate))
+        half = 0.5 * collective
+        diff = torque / (2 * self.arm)
+        return np.clip(np.array([half + diff, half - diff]), 0.0, self.max_thrust)

@@ -1,0 +1,103 @@
+"""``bsc/QuadrotorAcrobatics-v0``: fly the diamond with a flip and an inverted flip."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from ...shared_control._checks import check_int
+from ..core import Plan, State, TaskEnv
+from .task import OBS_HIGH, OBS_LOW, DiamondTask, QuadTaskConfig
+from .world_mujoco import QuadrotorConfig, QuadrotorWorld
+
+
+class QuadrotorAcrobaticsEnv(TaskEnv):
+    """A planar quadrotor flown through a diamond with flips (dissertation §2.2.2, §6.2).
+
+    ## Description
+    A Crazyflie-class quadrotor in the vertical x-z plane (3 DOF: x, z, pitch) on MuJoCo,
+    two rotors with thrust limits and a 30 ms motor lag, gravity and light drag. The task
+    is the dissertation's Fig. 6.5: from waypoint 1 (bottom) to 2 (right), a flip on the
+    way up to 3 (top), an inverted flip on the way down to 4 (left), back to 1. Pitch is
+    unwrapped, so "after the flip" (pitch 2 pi) is a different subgoal from "before it".
+
+    ## Operator device
+    Coordinated velocity commands, each in [-1, 1]: ``(v_x, v_z, omega_y)`` scaled by
+    1.5 m/s, 1.0 m/s and 6 pi rad/s, tracked by the inner-loop controller documented in
+    :mod:`bsc_gym.envs.quadrotor.inner_loop` (holding ``omega_y`` flips the vehicle; no
+    attitude limit).
+
+    ## Action Space
+    ``Box(-1, 1, (3,), float32)``.
+
+    ## Observation Space
+    ``Box((8,), float32)``: ``x, z, pitch`` normalized over [-1.5, 1.5] m, [0, 2.5] m and
+    [-pi, 3 pi] rad; ``v_x, v_z, omega`` over their command scales; ``sin(pitch),
+    cos(pitch)``.
+
+    ## Rewards
+    ``1 * metres of progress toward the next waypoint + 1 per waypoint + 2 per flip - 10
+    on a crash`` (terms ``reward_progress``, ``reward_waypoint``, ``reward_flip``,
+    ``reward_crash`` in ``info``).
+
+    ## Starting State
+    Hovering at waypoint 1, (0, 0.6) m, with +-1 cm of seeded noise.
+
+    ## Episode End
+    Terminates on a crash (ground contact faster than 0.5 m/s or tilted beyond 60 deg,
+    upside down below 0.25 m, or out of bounds) or after ``options["laps"]`` laps;
+    truncated by the registry's ``max_episode_steps`` (12,000 steps = 120 s).
+
+    ## Info
+    ``q, qd, t, command, clipped, events`` (``waypoint``, ``flip_complete``,
+    ``cycle_complete`` (a lap), ``crash``) and ``metrics`` (``laps_completed`` =
+    ``completed_cycles``, ``lap_times_s`` = ``cycle_times_s``, ``waypoint_errors_m``,
+    ``flips_completed``, ``crashes``, ``clipped_actions``).
+
+    ## Shared control
+    The subgoal space is ``info["q"]`` = normalized ``(x, z, pitch)``; :meth:`plan` gives
+    the waypoints for human models only.
+
+    ## Arguments
+    ``render_mode``, ``width``, ``height``, ``camera`` (``"side"``), ``config``
+    (:class:`QuadrotorConfig`), ``task`` (:class:`QuadTaskConfig`).
+
+    ## Version History
+    - v0: first version.
+    """
+
+    reset_options = ("laps", "cycles")
+
+    def __init__(self, render_mode: str | None = None, width: int = 480, height: int = 360,
+                 camera: str = "side", config: QuadrotorConfig | None = None,
+                 task: QuadTaskConfig | None = None) -> None:
+        self.world = QuadrotorWorld(config)
+        self._init_rendering(render_mode, width, height, camera)
+        self.task = DiamondTask(self.world.dofs, task)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
+        self.observation_space = gym.spaces.Box(OBS_LOW.astype(np.float32),
+                                                OBS_HIGH.astype(np.float32), dtype=np.float32)
+
+    def _on_reset(self, state: State, options: dict[str, Any]) -> None:
+        laps = options.get("laps", options.get("cycles"))
+        if laps is not None:
+            check_int("options['laps']", laps, low=1)
+        self.task.reset_episode(laps, float(state.q[2]))
+
+    def _on_step(self, state: State, clipped: int) -> tuple[float, dict[str, float],
+                                                             list[str], bool]:
+        reward, terms, events = self.task.update(state)
+        self.task.metrics.clipped_actions += clipped
+        return reward, terms, events, self.task.done
+
+    def _observe(self, state: State) -> np.ndarray:
+        return self.task.observation(state)
+
+    def _metrics(self) -> dict[str, Any]:
+        return self.task.metrics.as_dict()
+
+    def plan(self) -> Plan:
+        """The diamond's waypoints (x, z, pitch): for human models only."""
+        return self.task.plan()

@@ -1,0 +1,169 @@
+"""The diamond-with-flips task: waypoints, flips, crashes, laps, the plan."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ...shared_control._checks import FloatArray, check_real
+from ..core import DofSet, Plan, State
+
+#: The diamond (Fig. 6.5): name, x [m], z [m], pitch on arrival [rad]. A flip (+2 pi) on
+#: the way from 2 to 3, an inverted flip (-2 pi) from 3 to 4, back to 1.
+WAYPOINTS = (("wp1", 0.0, 0.6, 0.0), ("wp2", 0.8, 1.3, 0.0), ("wp3", 0.0, 2.0, 2 * math.pi),
+             ("wp4", -0.8, 1.3, 0.0))
+OBS_LOW = np.array([-1.5] * 6 + [-1.0, -1.0])
+OBS_HIGH = np.array([1.5] * 6 + [1.0, 1.0])
+
+
+@dataclass(frozen=True)
+class QuadTaskConfig:
+    """Task parameters (units in the names).
+
+    Attributes:
+        capture_radius_m: a waypoint is reached within this distance.
+        crash_speed_m_s: touching the ground faster than this is a crash.
+        bounds_m: ``(x_max, z_max)`` beyond which the flight is lost.
+        reward_progress_per_m: shaping per metre of progress toward the next waypoint.
+        reward_waypoint: per waypoint reached in order.
+        reward_flip: per flip completed.
+        reward_crash: on a crash (negative).
+    """
+
+    capture_radius_m: float = 0.2
+    crash_speed_m_s: float = 0.5
+    bounds_m: tuple[float, float] = (2.5, 3.5)
+    reward_progress_per_m: float = 1.0
+    reward_waypoint: float = 1.0
+    reward_flip: float = 2.0
+    reward_crash: float = -10.0
+
+    def __post_init__(self) -> None:
+        check_real("capture_radius_m", self.capture_radius_m, low=0.0, low_open=True)
+        check_real("crash_speed_m_s", self.crash_speed_m_s, low=0.0, low_open=True)
+
+
+@dataclass
+class QuadMetrics:
+    """Running totals of an episode (``cycle_*`` names shared with the benchmark)."""
+
+    completed_cycles: int = 0
+    cycle_times_s: list[float] = field(default_factory=list)
+    waypoint_errors_m: list[float] = field(default_factory=list)
+    flips_completed: int = 0
+    crashes: int = 0
+    clipped_actions: int = 0
+
+    def as_dict(self) -> dict[str, Any]:
+        """Copy for ``info["metrics"]``."""
+        return {"completed_cycles": self.completed_cycles,
+                "laps_completed": self.completed_cycles,
+                "cycle_times_s": list(self.cycle_times_s),
+                "lap_times_s": list(self.cycle_times_s),
+                "waypoint_errors_m": list(self.waypoint_errors_m),
+                "flips_completed": self.flips_completed, "crashes": self.crashes,
+                "clipped_actions": self.clipped_actions}
+
+
+class DiamondTask:
+    """Observation, reward, events and metrics of the diamond.
+
+    Args:
+        dofs: the world's normalization of ``(x, z, pitch)``.
+        config: task parameters.
+    """
+
+    def __init__(self, dofs: DofSet, config: QuadTaskConfig | None = None) -> None:
+        self.dofs = dofs
+        self.config = config if config is not None else QuadTaskConfig()
+        self.points = np.array([[x, z] for _, x, z, _ in WAYPOINTS])
+        self.reset_episode(None, 0.0)
+
+    def reset_episode(self, laps: int | None, pitch: float) -> None:
+        """Clear the metrics; end after ``laps`` laps if given."""
+        self.laps_limit = laps
+        self.metrics = QuadMetrics()
+        self.next = 1  # index of the waypoint sought (the flight starts at wp1)
+        self._inside = False
+        self._closest = math.inf
+        self._lap_start = 0.0
+        self._turns = self._turns_of(pitch)
+        self._dist = self._distance(np.array([0.0, 0.6]))
+        self.crashed = False
+
+    @staticmethod
+    def _turns_of(pitch: float) -> int:
+        """Whole turns of an (unwrapped) pitch, counted when near upright."""
+        return int(round(pitch / (2 * math.pi)))
+
+    def _distance(self, pos: FloatArray) -> float:
+        return float(np.linalg.norm(pos - self.points[self.next]))
+
+    def observation(self, state: State) -> FloatArray:
+        """``[x, z, pitch, v_x, v_z, omega]`` normalized, then ``sin, cos`` of pitch."""
+        q = self.dofs.normalize(state.q)
+        qd = self.dofs.normalize_rate(state.qd)
+        obs = np.concatenate([q, qd, [math.sin(state.q[2]), math.cos(state.q[2])]])
+        return np.clip(obs, OBS_LOW, OBS_HIGH).astype(np.float32)
+
+    def update(self, state: State) -> tuple[float, dict[str, float], list[str]]:
+        """Advance events and metrics; ``(reward, terms, events)``."""
+        cfg, met = self.config, self.metrics
+        events: list[str] = []
+        pos = state.q[:2]
+        dist = self._distance(pos)
+        progress = self._dist - dist
+        reached = 0.0
+        if dist <= cfg.capture_radius_m:
+            if not self._inside:
+                events.append("waypoint")
+                reached = 1.0
+                if self.next == 0:  # back at wp1: a lap
+                    events.append("cycle_complete")
+                    met.completed_cycles += 1
+                    met.cycle_times_s.append(state.t - self._lap_start)
+                    self._lap_start = state.t
+            self._inside = True
+            self._closest = min(self._closest, dist)
+        elif self._inside:  # left the waypoint: record the error, seek the next one
+            met.waypoint_errors_m.append(self._closest)
+            self._inside, self._closest = False, math.inf
+            self.next = (self.next + 1) % len(WAYPOINTS)
+            dist = self._distance(pos)
+        self._dist = dist
+        turns = self._turns_of(float(state.q[2]))
+        tilt = float(state.q[2]) - 2 * math.pi * turns
+        flipped = abs(turns - self._turns) if abs(tilt) < math.radians(30) else 0
+        if flipped:  # back upright, a whole turn further (either way)
+            events.extend(["flip_complete"] * flipped)
+            met.flips_completed += flipped
+            self._turns = turns
+        speed = float(np.linalg.norm(state.qd[:2]))
+        out = abs(pos[0]) > cfg.bounds_m[0] or pos[1] > cfg.bounds_m[1]
+        hard = state.sensors["ground_contact"] and (speed > cfg.crash_speed_m_s or
+                                                    abs(tilt) > math.radians(60))
+        lost_low = pos[1] < 0.25 and abs(tilt) > math.pi / 2
+        if (hard or lost_low or out) and not self.crashed:
+            events.append("crash")
+            met.crashes += 1
+            self.crashed = True
+        terms = {"reward_progress": cfg.reward_progress_per_m * progress,
+                 "reward_waypoint": cfg.reward_waypoint * reached,
+                 "reward_flip": cfg.reward_flip * flipped,
+                 "reward_crash": cfg.reward_crash if "crash" in events else 0.0}
+        return float(sum(terms.values())), terms, events
+
+    @property
+    def done(self) -> bool:
+        """A crash, or the requested laps."""
+        return self.crashed or (self.laps_limit is not None and
+                                self.metrics.completed_cycles >= self.laps_limit)
+
+    def plan(self) -> Plan:
+        """The diamond's waypoints as subgoals ``(x, z, pitch)`` (human models only)."""
+        q = np.array([[x, z, p] for _, x, z, p in WAYPOINTS])
+        points = np.array([[x, 0.0, z] for _, x, z, _ in WAYPOINTS])
+        return Plan(tuple(n for n, *_ in WAYPOINTS), q, self.dofs.normalize(q), points)

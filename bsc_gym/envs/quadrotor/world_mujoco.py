@@ -1,0 +1,113 @@
+"""The simulated planar quadrotor: MuJoCo body with lagged rotor thrust + inner loop."""
+
+from __future__ import annotations
+
+import math
+import pathlib
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from ...shared_control._checks import FloatArray, check_real
+from ..core import DofSet, DofSpec, State
+from ..rendering import RendersOffscreen
+from .inner_loop import InnerLoop, InnerLoopConfig
+
+ASSET = pathlib.Path(__file__).parent / "assets" / "quadrotor.xml"
+JOINTS = ("x", "z", "pitch")
+#: Limits that normalize ``q``: x [m], z [m], unwrapped pitch [rad] (a flip each way).
+DOF_LIMITS = ((-1.5, 1.5), (0.0, 2.5), (-math.pi, 3 * math.pi))
+
+
+@dataclass(frozen=True)
+class QuadrotorConfig:
+    """Parameters of the simulated quadrotor world.
+
+    Attributes:
+        control_hz: control rate (the inner loop runs at it); physics at the model's
+            500 Hz in between.
+        inner_loop: the flight controller's gains and limits.
+        start: start position ``(x, z)`` [m] (hovering at the first waypoint).
+        start_noise_m: uniform noise on the start position, from the reset seed.
+    """
+
+    control_hz: float = 100.0
+    inner_loop: InnerLoopConfig = field(default_factory=InnerLoopConfig)
+    start: tuple[float, float] = (0.0, 0.6)
+    start_noise_m: float = 0.01
+
+    def __post_init__(self) -> None:
+        check_real("control_hz", self.control_hz, low=10.0, high=500.0)
+        check_real("start_noise_m", self.start_noise_m, low=0.0, high=0.2)
+
+
+class QuadrotorWorld(RendersOffscreen):
+    """Planar quadrotor on MuJoCo with its velocity inner loop (the World contract).
+
+    Attributes:
+        model: the ``mujoco.MjModel``.
+        data: the ``mujoco.MjData``.
+        frame_skip: physics steps per control period.
+        dt: control period [s].
+        dofs: limits and rates of ``(x, z, pitch)``.
+    """
+
+    def __init__(self, config: QuadrotorConfig | None = None) -> None:
+        self.config = cfg = config if config is not None else QuadrotorConfig()
+        self.model = model = mujoco.MjModel.from_xml_path(str(ASSET))
+        self.data = mujoco.MjData(model)
+        self.frame_skip = max(1, int(round(1.0 / (cfg.control_hz * model.opt.timestep))))
+        self.dt = self.frame_skip * model.opt.timestep
+        body = model.body("quad")
+        self.mass = float(body.mass[0])
+        self.inertia = float(body.inertia[1])
+        self.arm = float(abs(model.site("rotor_r").pos[0]))
+        self.max_thrust = float(model.actuator("thrust_r").ctrlrange[1])
+        il = cfg.inner_loop
+        rates = (il.max_speed_x_m_s, il.max_speed_z_m_s, il.max_rate_rad_s)
+        self.dofs = DofSet([DofSpec(n, lo, hi, r, "rad" if n == "pitch" else "m")
+                            for n, (lo, hi), r in zip(JOINTS, DOF_LIMITS, rates, strict=True)])
+        self.inner = InnerLoop(il, self.mass, self.inertia, self.arm, self.max_thrust, self.dt)
+        self._qadr = [int(model.jnt_qposadr[model.joint(j).id]) for j in JOINTS]
+        self._vadr = [int(model.jnt_dofadr[model.joint(j).id]) for j in JOINTS]
+        self._hull = model.geom("hull").id
+        self._ground = model.geom("ground").id
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> State:
+        """Hover at the start position (seeded noise), rotors at hover thrust."""
+        cfg = self.config
+        rng = np.random.default_rng(seed)
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        start = np.asarray(cfg.start) + rng.uniform(-1, 1, 2) * cfg.start_noise_m
+        d.qpos[self._qadr[0]], d.qpos[self._qadr[1]] = start
+        hover = 0.5 * self.mass * 9.81
+        d.act[:] = hover
+        d.ctrl[:] = hover
+        self.inner.reset(0.0)
+        mujoco.mj_forward(m, d)
+        return self._state(np.zeros(3))
+
+    def apply(self, command: FloatArray) -> State:
+        """Fly ``command`` = ``(v_x, v_z, omega_y)`` in [-1, 1] for one control period."""
+        d = self.data
+        q, qd = d.qpos[self._qadr], d.qvel[self._vadr]
+        d.ctrl[:] = self.inner.thrusts(command, qd[:2], float(q[2]), float(qd[2]))
+        mujoco.mj_step(self.model, d, nstep=self.frame_skip)
+        return self._state(np.asarray(command, dtype=np.float64))
+
+    def _state(self, command: FloatArray) -> State:
+        d = self.data
+        touching = any(
+            {int(c.geom1), int(c.geom2)} == {self._hull, self._ground}
+            for c in d.contact[: d.ncon])
+        return State(t=float(d.time), q=d.qpos[self._qadr].copy(),
+                     qd=d.qvel[self._vadr].copy(), command=command,
+                     sensors={"ground_contact": touching, "thrust_n": d.act.copy()})
+
+    def render(self, width: int, height: int, camera: str = "side") -> np.ndarray:
+        """RGB frame of the scene."""
+        renderer, _ = self.offscreen(width, height)
+        return renderer.render(self.data, camera)
