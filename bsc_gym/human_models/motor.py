@@ -166,6 +166,66 @@ class Gain:
 
 
 @dataclass
+class Flick:
+    """A ballistic flick of one stick axis: a timed motor program, not a corrected one.
+
+    Movements shorter than a reaction time run open loop; their duration error grows
+    with the duration (scalar timing, cv 0.05-0.3; Schmidt et al. 1979, Psychol Rev
+    86:415). ``start(direction, duration_s)`` begins one after ``delay_s``; it is held
+    at full deflection for the drawn duration, then the axis rests for ``rest_s`` before
+    another flick can start.
+    """
+
+    delay_s: float = 0.3
+    timing_cv: float = 0.1
+    rest_s: float = 0.5
+    _rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0),
+                                      init=False, repr=False)
+    _dt: float = field(default=0.01, init=False, repr=False)
+    _wait: float = field(default=0.0, init=False, repr=False)
+    _hold: float = field(default=0.0, init=False, repr=False)
+    _rest: float = field(default=0.0, init=False, repr=False)
+    _sign: float = field(default=0.0, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        check_real("delay_s", self.delay_s, low=0.0, high=5.0)
+        check_real("timing_cv", self.timing_cv, low=0.0, high=1.0)
+        check_real("rest_s", self.rest_s, low=0.0, high=5.0)
+
+    def reset(self, rng: np.random.Generator, dt: float) -> None:
+        """Idle, with the operator's random stream and control period ``dt`` [s]."""
+        self._rng, self._dt = rng, dt
+        self._wait = self._hold = self._rest = self._sign = 0.0
+
+    @property
+    def busy(self) -> bool:
+        """A flick is pending, held, or the axis is resting after one."""
+        return self._sign != 0.0 or self._rest > 0.0
+
+    def start(self, direction: float, duration_s: float) -> None:
+        """Flick toward ``sign(direction)`` for about ``duration_s`` (ignored if busy)."""
+        if self.busy or direction == 0.0:
+            return
+        sigma2 = math.log(1.0 + self.timing_cv**2)
+        self._hold = float(duration_s * self._rng.lognormal(-0.5 * sigma2, math.sqrt(sigma2)))
+        self._wait, self._sign = self.delay_s, float(np.sign(direction))
+
+    def __call__(self) -> float:
+        """Deflection of the axis this step."""
+        if self._sign == 0.0:
+            self._rest = max(self._rest - self._dt, 0.0)
+            return 0.0
+        if self._wait > 1e-9:
+            self._wait -= self._dt
+            return 0.0
+        if self._hold > 1e-9:
+            self._hold -= self._dt
+            return self._sign
+        self._sign, self._rest = 0.0, self.rest_s
+        return 0.0
+
+
+@dataclass
 class MotorNoise:
     """Signal-dependent noise ``u (1 + sigma eps)``, eps ~ N(0, 1) per axis."""
 

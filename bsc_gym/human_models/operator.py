@@ -13,6 +13,7 @@ from ..shared_control._checks import check_int, check_real
 from .motor import (
     AxisLimit,
     DeadZone,
+    Flick,
     Gain,
     IntermittentCorrection,
     Laggy,
@@ -39,9 +40,17 @@ class ObservationLayout:
             motion of the pose it pictures.
         hazard: indices ``(flag, angle)`` of a hazard in the swing path, or ``None``.
         swing_rad_per_unit: radians per normalized unit of the swing DOF (hazards).
-        ignore_below: per DOF, errors smaller than this [normalized] are not corrected
-            at all (a pilot uses the pitch-rate stick for flips, not to level a tilt the
-            flight controller makes); ``None``: every error is.
+        flick_axis: a DOF flown by ballistic flicks only (:class:`~.motor.Flick`), or
+            ``None`` (every DOF is corrected continuously). On a leg of the plan that
+            turns it by a whole ``turn``, an error of at least half a turn starts a
+            full-deflection flick timed to cover ``flick_fraction`` of it; smaller
+            errors are left to the machine (a pilot flips with the pitch-rate stick and
+            lets the flight controller level). On other legs it is not touched and its
+            error counts modulo whole turns (a flip made early, e.g. by an assistant,
+            is not undone).
+        turn: one whole turn of the flick axis [normalized units].
+        flick_guard: ``(dof, low)``: a flick starts only with that DOF seen at or above
+            ``low`` [normalized] (a pilot flips with altitude to spare), or ``None``.
         anticipation_cap: per DOF, the largest rate [normalized units / s] the operator
             extrapolates (its forward model is of ordinary motion, not of a spin);
             ``None``: no cap.
@@ -52,7 +61,9 @@ class ObservationLayout:
     rate_to_norm: tuple[float, ...]
     hazard: tuple[int, int] | None = None
     swing_rad_per_unit: float = 1.0
-    ignore_below: tuple[float, ...] | None = None
+    flick_axis: int | None = None
+    turn: float = 1.0
+    flick_guard: tuple[int, float] | None = None
     anticipation_cap: tuple[float, ...] | None = None
 
     @property
@@ -66,11 +77,11 @@ class ObservationLayout:
 EXCAVATOR = ObservationLayout(slice(0, 4), slice(4, 8), (0.625, 0.556, 0.7, 0.513),
                               hazard=(17, 18), swing_rad_per_unit=1.6)
 #: The quadrotor's: x 1.5 m/s over 3 m, z 1.0 over 2.5 m, pitch 6 pi rad/s over 4 pi.
-#: A flip is flown like a self-levelling acro flip: the pitch-rate stick is held until
-#: the turn is half done (pitch error below pi = 0.5 normalized) and the flight
-#: controller levels out at the next upright attitude.
-QUADROTOR = ObservationLayout(slice(0, 3), slice(3, 6), (1.0, 0.8, 3.0),
-                              ignore_below=(0.0, 0.0, 0.5),
+#: A flip (a pitch error of a whole turn, 1.0 normalized) is flown as a self-levelling
+#: acro flip: a timed flick of the pitch-rate stick past half a turn, and the flight
+#: controller levels out at the nearest upright attitude; only above 1 m (z = -0.2).
+QUADROTOR = ObservationLayout(slice(0, 3), slice(3, 6), (1.0, 0.8, 3.0), flick_axis=2,
+                              turn=1.0, flick_guard=(1, -0.2),
                               anticipation_cap=(0.6, 0.6, 0.3))
 LAYOUTS = {"excavator": EXCAVATOR, "quadrotor": QUADROTOR}
 
@@ -92,6 +103,9 @@ class OperatorTraits:
         wrong_direction_per_s: rate of pushing an axis the wrong way.
         axis_gain: per-axis deflection scale (``None``: 1), e.g. a beginner's rate setting
             on a pitch-rate stick.
+        flick_fraction: part of the error a flick is timed to cover (a flip: release
+            past half a turn; see ``ObservationLayout.flick_axis``).
+        flick_timing_cv: coefficient of variation of a flick's duration.
         laggy_p: probability of repeating the last action (synthetic pilot; 0 off).
         noisy_p: probability of a random action (synthetic pilot; 0 off).
         hazard_response: on a swing heading into a hazard, ``"stop"`` (let go of both
@@ -115,6 +129,8 @@ class OperatorTraits:
     motor_noise: float = 0.05
     wrong_direction_per_s: float = 0.0
     axis_gain: tuple[float, ...] | None = None
+    flick_fraction: float = 0.5
+    flick_timing_cv: float = 0.1
     laggy_p: float = 0.0
     noisy_p: float = 0.0
     hazard_response: str = "stop"
@@ -133,6 +149,8 @@ class OperatorTraits:
         check_real("dead_zone", self.dead_zone, low=0.0, high=1.0)
         check_real("motor_noise", self.motor_noise, low=0.0, high=2.0)
         check_real("wrong_direction_per_s", self.wrong_direction_per_s, low=0.0)
+        check_real("flick_fraction", self.flick_fraction, low=0.0, high=2.0, low_open=True)
+        check_real("flick_timing_cv", self.flick_timing_cv, low=0.0, high=1.0)
         check_real("laggy_p", self.laggy_p, low=0.0, high=1.0)
         check_real("noisy_p", self.noisy_p, low=0.0, high=1.0)
         if self.hazard_response not in ("stop", "reverse"):
@@ -176,6 +194,11 @@ def motor_chain(traits: OperatorTraits) -> MotorChain:
     return MotorChain(chain)
 
 
+def flick_program(traits: OperatorTraits) -> Flick:
+    """The flick a set of traits makes: starts one reaction delay late, rests 0.3 s more."""
+    return Flick(traits.reaction_delay_s, traits.flick_timing_cv, traits.reaction_delay_s + 0.3)
+
+
 def practised(start: OperatorTraits, skilled: OperatorTraits, cycles: int) -> OperatorTraits:
     """``start`` after ``cycles`` cycles of practice toward ``skilled`` (off: ``start``)."""
     if start.practice_cycles is None or cycles <= 0:
@@ -195,6 +218,7 @@ def practised(start: OperatorTraits, skilled: OperatorTraits, cycles: int) -> Op
                                                      skilled.reaction_delay_s),
         refractory_s=mix(start.refractory_s, skilled.refractory_s),
         motor_noise=mix(start.motor_noise, skilled.motor_noise),
+        flick_timing_cv=mix(start.flick_timing_cv, skilled.flick_timing_cv),
         wrong_direction_per_s=mix(start.wrong_direction_per_s, skilled.wrong_direction_per_s))
 
 
@@ -222,6 +246,7 @@ class ScriptedOperator:
         self._skilled = skilled if skilled is not None else traits
         self.planner = PlanFollower(traits.planner)
         self.chain = motor_chain(traits)
+        self.flicker = flick_program(traits)
         self._rng = np.random.default_rng(0)
         self._hazard_timer = math.inf
         self.layout = layout
@@ -240,6 +265,8 @@ class ScriptedOperator:
         self.chain = motor_chain(self.current)
         m = self.layout.dim
         self.chain.reset(self._rng, self.dt, m)
+        self.flicker = flick_program(self.current)
+        self.flicker.reset(self._rng, self.dt)
         self._hazard_timer = math.inf
         self._pushed = np.zeros(m)
         self._stuck_s = np.zeros(m)
@@ -254,17 +281,45 @@ class ScriptedOperator:
             cap = np.asarray(lay.anticipation_cap)
             motion = np.clip(motion, -cap, cap)
         q_seen = self.planner.perceive(obs[lay.q], motion)
-        intent, cycle_done = self.planner.intend(q_seen, self.dt)
-        if lay.ignore_below is not None:
-            intent = np.where(np.abs(self.planner.aim - q_seen) < lay.ignore_below, 0.0,
-                              intent)
+        intent, cycle_done = self.planner.intend(q_seen, self.dt, self._periods())
+        flick = self._flick(intent, q_seen) if lay.flick_axis is not None else None
         if cycle_done and self.start_traits.practice_cycles is not None:
             self._practise(self.planner.cycle)
         intent = self._unstick(intent, obs[lay.qd])
         u = self.chain(intent)
+        if flick is not None:
+            u[lay.flick_axis] = flick
         self._pushed = u
         u = self._avoid_hazard(obs, q_seen, u)
         return u.astype(np.float32)
+
+    def _flip_leg(self) -> bool:
+        ax = self.layout.flick_axis
+        return ax is not None and abs(self.planner.leg_change[ax]) >= 0.5 * self.layout.turn
+
+    def _periods(self) -> np.ndarray | None:
+        """Per-DOF periods of the error on this leg (the flick axis off its flip legs)."""
+        ax = self.layout.flick_axis
+        if ax is None or self._flip_leg():
+            return None
+        periods = np.zeros(self.layout.dim)
+        periods[ax] = self.layout.turn
+        return periods
+
+    def _flick(self, intent: np.ndarray, q_seen: np.ndarray) -> float:
+        """The flick axis's deflection; its continuous intent is dropped (in place)."""
+        ax = self.layout.flick_axis
+        assert ax is not None
+        err = float(self.planner.aim[ax] - q_seen[ax])
+        intent[ax] = 0.0
+        guard = self.layout.flick_guard
+        high_enough = guard is None or q_seen[guard[0]] >= guard[1]
+        if self._flip_leg() and abs(err) >= 0.5 * self.layout.turn and high_enough and \
+                not self.planner.pausing:
+            self.flicker.start(err, self.current.flick_fraction * abs(err)
+                               / self._rate_to_norm[ax])
+        gain = 1.0 if self.current.axis_gain is None else self.current.axis_gain[ax]
+        return gain * self.flicker()
 
     def _unstick(self, intent: np.ndarray, rates: np.ndarray) -> np.ndarray:
         """Leave alone, for a while, an axis that it pushes and that does not move."""
@@ -284,6 +339,8 @@ class ScriptedOperator:
         self.planner.traits = self.current.planner
         self.chain = motor_chain(self.current)
         self.chain.reset(self._rng, self.dt, self.layout.dim)
+        self.flicker = flick_program(self.current)
+        self.flicker.reset(self._rng, self.dt)
 
     def _avoid_hazard(self, obs: np.ndarray, q_seen: np.ndarray, u: np.ndarray) -> np.ndarray:
         """After a reaction delay, stop (or back away from) a swing heading into a hazard."""

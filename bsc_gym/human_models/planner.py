@@ -127,6 +127,11 @@ class PlanFollower:
         self._on_leg_s = 0.0
 
     @property
+    def pausing(self) -> bool:
+        """It is hesitating between two subtasks."""
+        return self._pause > 0.0
+
+    @property
     def subgoal(self) -> str:
         """Name of the subgoal being sought."""
         return self.route[self.leg]
@@ -141,8 +146,18 @@ class PlanFollower:
             seen = seen + self.traits.anticipation_s * velocity
         return seen
 
-    def intend(self, q_seen: FloatArray, dt: float) -> tuple[FloatArray, bool]:
-        """Intended deflection for the perceived pose; ``True`` when a cycle just ended."""
+    @property
+    def leg_change(self) -> FloatArray:
+        """How far this leg's subgoal is from the previous one's in the plan."""
+        prev = self.route[self.leg - 1] if self.leg > 0 else self.route[-1]
+        return self._targets[self.route[self.leg]] - self._targets[prev]
+
+    def intend(self, q_seen: FloatArray, dt: float,
+               periods: FloatArray | None = None) -> tuple[FloatArray, bool]:
+        """Intended deflection for the perceived pose; ``True`` when a cycle just ended.
+
+        ``periods``: per DOF, a period (0: none) modulo which the error counts.
+        """
         t = self.traits
         if self._pause > 0.0:
             self._pause -= dt
@@ -150,6 +165,9 @@ class PlanFollower:
                 return self._advance()
             return np.zeros_like(q_seen), False
         err = self.aim - q_seen
+        if periods is not None:
+            safe = np.where(periods > 0, periods, 1.0)
+            err = np.where(periods > 0, err - safe * np.round(err / safe), err)
         self._on_leg_s += dt
         miss = float(np.max(np.abs(err)))
         if miss <= t.precision or (self._on_leg_s >= t.patience_s and miss <= 3 * t.precision):

@@ -93,12 +93,11 @@ def with_overrides(base: OperatorTraits, **overrides: Any) -> OperatorTraits:
     return dataclasses.replace(base, planner=planner, **own)
 
 
-#: Task-specific traits of the presets: a novice pilot flies its pitch-rate stick at a
-#: beginner's 60 % rate setting (11 rad/s); with a 0.25-0.5 s reaction delay the full
-#: 19 rad/s would turn every flip into a double one.
+#: Task-specific traits of the presets: a novice pilot times its flip flicks less
+#: consistently than a skilled one.
 TASK_TRAITS: dict[str, dict[str, dict[str, Any]]] = {
     "excavator": {},
-    "quadrotor": {"novice": {"axis_gain": (1.0, 1.0, 0.6)}},
+    "quadrotor": {"novice": {"flick_timing_cv": 0.25}},
 }
 
 

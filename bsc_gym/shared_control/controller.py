@@ -67,6 +67,14 @@ class BSCConfig:
         swai_beta: SWAI skill weight [1/s]. ``rho = beta * integral of u_h`` (eq. 5.5)
             equals the displacement the operator's input caused when ``beta`` is the
             robot's normalized rate at full deflection; smaller values trust it less.
+        whole_turns: per DOF, a quantum [normalized units] to which the automatic
+            input's error is rounded (``q * round(e / q)``; 0: continuous), or ``None``.
+            For an attitude DOF that a flight controller levels by itself (a quadrotor's
+            pitch): the automation asks for whole turns (flips) and leaves the tilt of
+            ordinary flight to the flight controller instead of fighting it; it never
+            starts a turn itself, it only joins one the operator commands (same sign),
+            because a turn made on a wrong prediction cannot be taken back. Our
+            addition; prediction and visits still use the exact error.
         low: lower bound of the action space.
         high: upper bound of the action space.
     """
@@ -90,6 +98,7 @@ class BSCConfig:
     aehr_min_edge: float = 0.25
     sa_reach_tol: float = 0.03
     swai_beta: float = 0.2
+    whole_turns: tuple[float, ...] | None = None
     low: float = -1.0
     high: float = 1.0
 
@@ -111,6 +120,10 @@ class BSCConfig:
         check_real("aehr_min_edge", self.aehr_min_edge, low=0.0)
         check_real("sa_reach_tol", self.sa_reach_tol, low=0.0, low_open=True)
         check_real("swai_beta", self.swai_beta, low=0.0, low_open=True)
+        if self.whole_turns is not None:
+            object.__setattr__(self, "whole_turns", tuple(
+                check_real(f"whole_turns[{j}]", float(v), low=0.0)
+                for j, v in enumerate(self.whole_turns)))
         check_real("low", self.low)
         check_real("high", self.high)
         if not self.low < self.high:
@@ -148,6 +161,12 @@ class BSCController:
         cfg = self.config
         if cfg.transitions == "learned":
             check_real("Q", cfg.Q, low=1.0 / n, high=1.0, low_open=True, high_open=True)
+        self._turns: FloatArray | None = None
+        if cfg.whole_turns is not None:
+            if len(cfg.whole_turns) != m:
+                raise ValueError(f"config.whole_turns: expected {m} values (one per DOF), "
+                                 f"got {len(cfg.whole_turns)}")
+            self._turns = np.asarray(cfg.whole_turns, dtype=np.float64)
         self._visit_shape = self._visit_matrices(model)
         self._predictor = SubgoalPredictor(model.means, estm(n, cfg.q),
                                            zero_tol=cfg.zero_input_tol)
@@ -306,6 +325,18 @@ class BSCController:
         step_s = check_real("dt", dt, low=0.0, low_open=True)
         return self._step(pos, u, step_s)
 
+    def _auto_input(self, xi: float, d: FloatArray, u: FloatArray) -> FloatArray:
+        """Dynamic sigmoid controller, eq. (4.4) in tanh form; see ``whole_turns``."""
+        q = self._turns
+        if q is None:
+            return self.config.kappa * np.tanh((0.5 * xi) * d)
+        turning = q > 0.0
+        safe = np.where(turning, q, 1.0)
+        u_a = self.config.kappa * np.tanh((0.5 * xi) * np.where(
+            turning, safe * np.round(d / safe), d))
+        joins = np.sign(u_a) == np.sign(u)
+        return np.where(turning & ~joins, 0.0, u_a)
+
     def _step(self, x: FloatArray, u: FloatArray, dt: float) -> tuple[FloatArray, dict[str, Any]]:
         cfg = self.config
         lam = self._subgoals
@@ -333,7 +364,7 @@ class BSCController:
                 visited = k
             else:
                 self._swai.accumulate(u, dt)
-                u_auto = cfg.kappa * np.tanh((0.5 * xi) * a_cl[k])
+                u_auto = self._auto_input(xi, a_cl[k], u)
                 w = cfg.p_in
                 u_b = clip((1.0 - w) * u + w * u_auto, cfg.low, cfg.high)
                 return u_b, self._diagnostics(pred, w, u_auto, None, None, True)
@@ -344,7 +375,7 @@ class BSCController:
         norm_k = math.sqrt(float(d_k @ d_k))
         phi = float(u @ d_k) / norm_k if norm_k > 0.0 else 0.0
         xi = cfg.nu * max(phi, 0.0)
-        u_auto = cfg.kappa * np.tanh((0.5 * xi) * d_k)
+        u_auto = self._auto_input(xi, d_k, u)
         w = 0.0 if cfg.mode == "manual" else authority(pred.p_star, pred.theta, cfg.theta_d)
         u_b = u if w == 0.0 else clip((1.0 - w) * u + w * u_auto, cfg.low, cfg.high)
 

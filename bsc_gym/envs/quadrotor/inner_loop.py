@@ -10,8 +10,12 @@ two rotor thrusts, every control period.
   where it is instead of unwinding; the collective thrust ``m (g + a_z) / cos(tilt)``.
 - Rate (acro) mode (``|omega*|`` above ``rate_deadband``): the pitch reference integrates
   the commanded rate, with no attitude limit, so a held command flips the vehicle through
-  any angle; while it is past 75 deg of tilt the collective drops to
-  ``flip_thrust`` of hover (full thrust there would drive it into the ground).
+  any angle.
+- Flip protection: past ``flip_zone_rad`` of tilt and turning faster than
+  ``flip_min_rate_rad_s``, the controller ignores the command and carries the turn
+  through the rest of the flip at the full rate in the direction it is turning (a slow
+  flip is what drops a quadrotor out of the sky); the collective there is
+  ``flip_thrust`` of hover (thrust pushes it down while inverted).
 - Attitude: ``torque = I (k_p (pitch_ref - pitch) + k_d (omega_ref - omega))``; the
   thrusts ``C / 2 +- torque / (2 L)`` are clipped to ``[0, max_thrust]`` per rotor.
 
@@ -42,7 +46,9 @@ class InnerLoopConfig:
     k_p_per_s2: float = 225.0
     k_d_per_s: float = 30.0
     rate_deadband: float = 0.1
-    flip_thrust: float = 0.6
+    flip_thrust: float = 0.3
+    flip_zone_rad: float = math.radians(60.0)
+    flip_min_rate_rad_s: float = 2.0
 
     def __post_init__(self) -> None:
         if self.max_rate_rad_s <= 2 * math.pi:
@@ -54,6 +60,8 @@ class InnerLoopConfig:
         check_real("max_tilt_rad", self.max_tilt_rad, low=0.0, high=math.pi / 2, low_open=True)
         check_real("rate_deadband", self.rate_deadband, low=0.0, high=1.0)
         check_real("flip_thrust", self.flip_thrust, low=0.0, high=2.0)
+        check_real("flip_zone_rad", self.flip_zone_rad, low=math.radians(45), high=math.pi)
+        check_real("flip_min_rate_rad_s", self.flip_min_rate_rad_s, low=0.0)
 
 
 class InnerLoop:
@@ -94,7 +102,11 @@ class InnerLoop:
         az = cfg.k_v_per_s * (target[1] - vel[1])
         turns = round(pitch / (2 * math.pi))
         tilt = pitch - 2 * math.pi * turns  # wrapped to (-pi, pi]
-        if abs(command[2]) > cfg.rate_deadband:  # acro: follow the commanded rate
+        flipping = abs(tilt) > cfg.flip_zone_rad and abs(rate) > cfg.flip_min_rate_rad_s
+        if flipping:  # carry the turn through the inverted half at full rate
+            rate_ref = math.copysign(cfg.max_rate_rad_s, rate)
+            self.pitch_ref = pitch + rate_ref * self.dt
+        elif abs(command[2]) > cfg.rate_deadband:  # acro: follow the commanded rate
             rate_ref = float(target[2])
             self.pitch_ref += rate_ref * self.dt
             # keep the reference within reach (a blocked rotation must not wind up)
@@ -104,7 +116,7 @@ class InnerLoop:
             level = math.atan2(ax, G + az)
             level = min(max(level, -cfg.max_tilt_rad), cfg.max_tilt_rad)
             self.pitch_ref = level + 2 * math.pi * turns
-        if abs(tilt) > math.radians(75):
+        if flipping or abs(tilt) > math.radians(75):
             collective = cfg.flip_thrust * self.mass * G
         else:
             collective = self.mass * (G + az) / max(math.cos(tilt), 0.26)
