@@ -163,14 +163,18 @@ def fmt(x: float, digits: int = 2) -> str:
     return "-" if x is None or not math.isfinite(x) else f"{x:.{digits}f}"
 
 
-def stats_lines(per_op: pd.DataFrame, a: str, b: str) -> list[str]:
-    """Markdown rows comparing ``a`` and ``b`` on cycle time and sand per minute."""
+#: The excavator's paired metrics: (column, label).
+EXCAVATOR_METRICS = (("cycle_time_s", "cycle time [s]"), ("sand_lb_per_min", "sand [lb/min]"),
+                     ("sand_kg_per_cycle", "sand [kg/cycle]"))
+
+
+def stats_lines(per_op: pd.DataFrame, a: str, b: str,
+                metrics: tuple[tuple[str, str], ...] = EXCAVATOR_METRICS) -> list[str]:
+    """Markdown rows comparing conditions ``a`` and ``b`` on ``metrics``, per operator."""
     lines = ["| metric | n | mean " + a + " | mean " + b + " | change % (95 % CI) | "
              "t-test p | Wilcoxon p | Cohen's d_z | rank-biserial | n for 80 % power |",
              "|---|---|---|---|---|---|---|---|---|---|"]
-    for metric, label in (("cycle_time_s", "cycle time [s]"),
-                          ("sand_lb_per_min", "sand [lb/min]"),
-                          ("sand_kg_per_cycle", "sand [kg/cycle]")):
+    for metric, label in metrics:
         s = paired_stats(per_op, a, b, metric)
         if s is None:
             continue
@@ -182,17 +186,19 @@ def stats_lines(per_op: pd.DataFrame, a: str, b: str) -> list[str]:
     return lines
 
 
-def provenance(opts: Options, model_path: pathlib.Path, extra: dict[str, Any] | None = None
+def provenance(opts: Options, model_path: pathlib.Path, extra: dict[str, Any] | None = None,
+               *, env_id: str = ENV_ID, demonstration: str = "a skilled 3-cycle demonstration",
+               learning: dict[str, Any] | None = None, config: BSCConfig | None = None
                ) -> list[str]:
     """Report lines recording what produced the numbers."""
     model = SubgoalModel.load_json(model_path)
-    cfg = dataclasses.asdict(BSCConfig())
+    cfg = dataclasses.asdict(config if config is not None else BSCConfig())
     lines = [
         "## Provenance",
-        f"- bsc_gym {__version__}; env `{ENV_ID}`; evaluation seeds from {opts.seed_base} "
+        f"- bsc_gym {__version__}; env `{env_id}`; evaluation seeds from {opts.seed_base} "
         "(calibration seeds are below 10,000 and never used here)",
-        f"- learned model: {model.n_subgoals} subgoals from a skilled 3-cycle demonstration "
-        f"(`{model_path.name}`), learning {json.dumps(LEARNING)}",
+        f"- learned model: {model.n_subgoals} subgoals from {demonstration} "
+        f"(`{model_path.name}`), learning {json.dumps(learning or LEARNING)}",
         f"- assistance parameters (a priori BSCConfig defaults): `{json.dumps(cfg)}`",
         f"- counterbalanced order: {opts.counterbalance}; practice effect: "
         f"{opts.practice_cycles if opts.practice_cycles else 'off'}",
@@ -202,15 +208,15 @@ def provenance(opts: Options, model_path: pathlib.Path, extra: dict[str, Any] | 
     return lines
 
 
-def population(opts: Options, index: int, prior_cycles: int = 0,
+def population(opts: Options, index: int, prior_cycles: int = 0, task: str = "excavator",
                **overrides: Any) -> OperatorSpec:
-    """Member ``index`` of the evaluation novice population."""
+    """Member ``index`` of the evaluation novice population (operating ``task``)."""
     extra = dict(overrides)
     if opts.practice_cycles:
         extra["practice_cycles"] = opts.practice_cycles
     return OperatorSpec(population_seed=opts.seed_base, index=index,
                         overrides=tuple(sorted(extra.items())),
-                        prior_cycles=prior_cycles if opts.practice_cycles else 0)
+                        prior_cycles=prior_cycles if opts.practice_cycles else 0, task=task)
 
 
 # ------------------------------------------------------------------ seed-6.3
@@ -560,12 +566,16 @@ def conflict(opts: Options) -> pathlib.Path:
 
 # ------------------------------------------------------------------ registry
 
+from .quadrotor import quadrotor, quadrotor_learning  # noqa: E402 (uses the helpers above)
+
 EXPERIMENTS: dict[str, Callable[[Options], pathlib.Path]] = {
     "seed-6.2": seed_6_2,
     "seed-6.3": seed_6_3,
     "seed-6.4": seed_6_4,
     "seed-6.5": seed_6_5,
     "conflict": conflict,
+    "quadrotor": quadrotor,
+    "quadrotor-learning": quadrotor_learning,
 }
 
 

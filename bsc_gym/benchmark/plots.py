@@ -177,3 +177,68 @@ def _arm_points(geo: Any, q: np.ndarray) -> np.ndarray:
     p2 = p1 + geo.stick * np.array([np.cos(a2), np.sin(a2)])
     p3 = p2 + geo.bucket * np.array([np.cos(a3), np.sin(a3)])
     return np.array([p0, p1, p2, p3])
+
+
+def velocities_levels_mcv(t: np.ndarray, velocities: np.ndarray, names: Sequence[str],
+                          switches: Mapping[str, np.ndarray], mcv_t: np.ndarray,
+                          mcv_values: np.ndarray, gamma: float, peaks_t: np.ndarray,
+                          arrivals: Mapping[str, float], path: pathlib.Path) -> pathlib.Path:
+    """Velocities, threshold-level switches and MCV of a state-only demo (Figs. 2.5, 6.9).
+
+    ``switches`` maps a label (e.g. "2 thresholds") to the switch times of that
+    segmentation; ``arrivals`` maps a waypoint label to its arrival time.
+    """
+    plt = _plt()
+    fig, axes = plt.subplots(3, 1, figsize=(8, 6.6), sharex=True, constrained_layout=True,
+                             gridspec_kw={"height_ratios": [2.2, 1.0, 1.6]})
+    for j, name in enumerate(names):
+        axes[0].plot(t, velocities[:, j], lw=1.0, label=name)
+    axes[0].set_ylabel("normalized velocity")
+    axes[0].legend(loc="upper right", fontsize=8, ncol=len(names))
+    axes[1].eventplot([switches[k] for k in switches], colors="0.3", lineoffsets=range(
+        len(switches)), linelengths=0.7, linewidths=0.5)
+    axes[1].set_yticks(range(len(switches)), list(switches))
+    axes[1].set_ylabel("level switches")
+    axes[2].plot(mcv_t, mcv_values, color="k", lw=1.2, label="MCV M(t)")
+    axes[2].axhline(gamma * float(np.max(mcv_values)), color="C3", ls=":", lw=1,
+                    label=f"gamma = {gamma} of max")
+    axes[2].plot(peaks_t, np.interp(peaks_t, mcv_t, mcv_values), "v", color="C3",
+                 label="peaks")
+    axes[2].set_ylabel("MCV")
+    axes[2].set_xlabel("time [s]")
+    axes[2].legend(loc="upper right", fontsize=8)
+    for ax in axes:
+        for label, ta in arrivals.items():
+            ax.axvline(ta, color="C2", ls="--", lw=0.7)
+            if ax is axes[0]:
+                ax.text(ta, ax.get_ylim()[1], label, color="C2", ha="center", va="bottom")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plane_subgoals(q: np.ndarray, points: Mapping[str, np.ndarray], means: np.ndarray,
+                   truth: np.ndarray, path: pathlib.Path,
+                   axes_names: tuple[str, str, str] = ("x", "z", "pitch")) -> pathlib.Path:
+    """Trajectory, extracted points and learned vs true subgoals (Fig. 6.8), normalized."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(9, 4), constrained_layout=True)
+    axes[0].plot(q[:, 0], q[:, 1], color="0.6", lw=0.8, label="demonstration")
+    for k, (label, pts) in enumerate(points.items()):
+        axes[0].plot(pts[:, 0], pts[:, 1], ".", ms=2.5, color=f"C{k}", label=label)
+    axes[0].plot(truth[:, 0], truth[:, 1], "s", mfc="none", mec="k", ms=10, label="waypoints")
+    axes[0].plot(means[:, 0], means[:, 1], "x", color="C3", ms=9, mew=2,
+                 label="learned subgoals")
+    axes[0].set_xlabel(f"{axes_names[0]} (normalized)")
+    axes[0].set_ylabel(f"{axes_names[1]} (normalized)")
+    axes[0].legend(fontsize=7, loc="best")
+    axes[0].set_aspect("equal", adjustable="datalim")
+    axes[1].plot(q[:, 2], color="0.6", lw=0.8)
+    for k in range(len(means)):
+        axes[1].axhline(means[k, 2], color="C3", lw=0.8, ls="--")
+    axes[1].set_xlabel("sample")
+    axes[1].set_ylabel(f"{axes_names[2]} (normalized)")
+    axes[1].set_title("learned subgoal pitch (dashed)", fontsize=9)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -41,6 +41,8 @@ class OperatorSpec:
         index: member index in the population.
         overrides: trait overrides, as ``(name, value)`` pairs.
         prior_cycles: cycles of practice already done (only with ``practice_cycles``).
+        task: which machine it operates (``"excavator"`` or ``"quadrotor"``: where it
+            reads the machine in the observation, and task-specific traits).
     """
 
     preset: str = "novice"
@@ -48,6 +50,7 @@ class OperatorSpec:
     index: int = 0
     overrides: tuple[tuple[str, Any], ...] = ()
     prior_cycles: int = 0
+    task: str = "excavator"
 
     def build(self, dt: float) -> Any:
         """The operator this spec names."""
@@ -55,13 +58,13 @@ class OperatorSpec:
         op: Any
         if self.population_seed is not None:
             op = novice_population(self.index + 1, self.population_seed, dt=dt,
-                                   **extra)[self.index]
+                                   task=self.task, **extra)[self.index]
         else:
-            op = make_operator(self.preset, dt=dt, **extra)
+            op = make_operator(self.preset, dt=dt, task=self.task, **extra)
         if self.prior_cycles and isinstance(op, ScriptedOperator) and \
                 op.start_traits.practice_cycles is not None:
             op = ScriptedOperator(practised(op.start_traits, SKILLED, self.prior_cycles),
-                                  op.operator_id, dt=dt, skilled=SKILLED)
+                                  op.operator_id, dt=dt, skilled=SKILLED, layout=op.layout)
         return op
 
 
@@ -78,7 +81,8 @@ class RunSpec:
         cycles: cycles to run (the episode ends after them).
         stage: a label (e.g. the dissertation's stage names).
         env_id: the env.
-        task: the excavator's ``TaskConfig`` fields, as ``(name, value)`` pairs.
+        task: the env's task-config fields (the excavator's ``TaskConfig``, the
+            quadrotor's ``QuadTaskConfig``), as ``(name, value)`` pairs.
         model_path: the learned subgoal model (JSON) for assisted conditions.
         controller: ``BSCConfig`` overrides, as ``(name, value)`` pairs.
         max_episode_steps: overrides the registry's limit.
@@ -127,13 +131,24 @@ class RunSpec:
         return BSCConfig(**{**values, "mode": mode})
 
 
+def task_config(env_id: str, fields: dict[str, Any]) -> Any:
+    """The task config of ``env_id`` with ``fields`` set."""
+    if env_id.startswith("bsc/ExcavatorTrenchLoad-"):
+        from ..envs.excavator import TaskConfig
+
+        return TaskConfig(**fields)
+    if env_id.startswith("bsc/QuadrotorAcrobatics-"):
+        from ..envs.quadrotor.task import QuadTaskConfig
+
+        return QuadTaskConfig(**fields)
+    raise ValueError(f"task: env {env_id!r} takes no task options, got {sorted(fields)}")
+
+
 def make_env(spec: RunSpec) -> gym.Env:
     """The env of a run, wrapped for its condition."""
     kwargs: dict[str, Any] = {}
     if spec.task:
-        from ..envs.excavator import TaskConfig
-
-        kwargs["task"] = TaskConfig(**dict(spec.task))
+        kwargs["task"] = task_config(spec.env_id, dict(spec.task))
     if spec.max_episode_steps is not None:
         kwargs["max_episode_steps"] = spec.max_episode_steps
     env = gym.make(spec.env_id, **kwargs)
@@ -182,9 +197,13 @@ def execute(spec: RunSpec) -> pd.DataFrame:
         "cycles_requested": spec.cycles,
         "completed_cycles": int(m["completed_cycles"]),
         "episode_time_s": float(run.t[-1] + dt) if run.steps else 0.0,
-        "truck_load_kg": float(m["truck_load_kg"]),
-        "lost_kg": float(m["lost_kg"]),
+        "truck_load_kg": float(m.get("truck_load_kg", math.nan)),
+        "lost_kg": float(m.get("lost_kg", math.nan)),
         "hazard_contacts": int(m.get("hazard_contacts", 0)),
+        "crashes": int(m.get("crashes", 0)),
+        "flips_completed": int(m.get("flips_completed", 0)),
+        "waypoint_error_m": float(np.mean(m["waypoint_errors_m"]))
+        if m.get("waypoint_errors_m") else math.nan,
         "mean_authority": float(np.mean(authority)) if authority else 0.0,
         "terminated": bool(run.terminated),
         "bsc_gym_version": __version__,
@@ -192,10 +211,11 @@ def execute(spec: RunSpec) -> pd.DataFrame:
         "spec_json": json.dumps(spec.to_dict(), sort_keys=True, default=str),
         "extras_json": json.dumps(extras),
     }
+    times = m["cycle_times_s"]
+    masses = m.get("mass_per_cycle_kg", [math.nan] * len(times))
     rows = [{**base, "cycle": k + 1, "cycle_time_s": float(t), "cycle_kg": float(kg),
              "cycle_lb": float(kg) * LB_PER_KG}
-            for k, (t, kg) in enumerate(zip(m["cycle_times_s"], m["mass_per_cycle_kg"],
-                                            strict=True))]
+            for k, (t, kg) in enumerate(zip(times, masses, strict=True))]
     if not rows:
         rows = [{**base, "cycle": 0, "cycle_time_s": math.nan, "cycle_kg": math.nan,
                  "cycle_lb": math.nan}]

@@ -146,3 +146,36 @@ def mean_ci(x: ArrayLike, confidence: float = 0.95) -> tuple[float, float, float
         return m, (math.nan if v.size < 2 else m), (math.nan if v.size < 2 else m)
     lo, hi = stats.t.interval(confidence, v.size - 1, loc=m, scale=stats.sem(v))
     return m, float(lo), float(hi)
+
+
+@dataclass(frozen=True)
+class McNemar:
+    """Exact McNemar test of a paired binary outcome (e.g. crashed or not).
+
+    Attributes:
+        n: number of pairs.
+        a_only: pairs where only the baseline had the outcome.
+        b_only: pairs where only the treatment had it.
+        both: pairs where both had it.
+        p: two-sided exact p-value (binomial test of ``b_only`` among the discordant
+            pairs at 1/2; 1 when there are none).
+    """
+
+    n: int
+    a_only: int
+    b_only: int
+    both: int
+    p: float
+
+
+def mcnemar_exact(a: ArrayLike, b: ArrayLike) -> McNemar:
+    """McNemar's exact test on paired booleans ``a`` (baseline) and ``b`` (treatment)."""
+    x = np.asarray(a, dtype=bool)
+    y = np.asarray(b, dtype=bool)
+    if x.shape != y.shape or x.ndim != 1:
+        raise ValueError(f"a, b: expected two 1-D arrays of equal length, got {x.shape} "
+                         f"and {y.shape}")
+    a_only, b_only = int(np.sum(x & ~y)), int(np.sum(~x & y))
+    discordant = a_only + b_only
+    p = float(stats.binomtest(b_only, discordant, 0.5).pvalue) if discordant else 1.0
+    return McNemar(n=int(x.size), a_only=a_only, b_only=b_only, both=int(np.sum(x & y)), p=p)

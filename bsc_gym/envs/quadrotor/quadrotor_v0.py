@@ -51,10 +51,12 @@ class QuadrotorAcrobaticsEnv(TaskEnv):
     truncated by the registry's ``max_episode_steps`` (12,000 steps = 120 s).
 
     ## Info
-    ``q, qd, t, command, clipped, events`` (``waypoint``, ``flip_complete``,
-    ``cycle_complete`` (a lap), ``crash``) and ``metrics`` (``laps_completed`` =
-    ``completed_cycles``, ``lap_times_s`` = ``cycle_times_s``, ``waypoint_errors_m``,
-    ``flips_completed``, ``crashes``, ``clipped_actions``).
+    ``q, qd, t, command, clipped, events`` (``waypoint`` (within 0.2 m),
+    ``waypoint_missed`` (the next one reached instead), ``flip_complete`` (upright again a
+    whole turn further, either way), ``cycle_complete`` (a lap), ``crash``) and
+    ``metrics`` (``laps_completed`` = ``completed_cycles``, ``lap_times_s`` =
+    ``cycle_times_s``, ``waypoint_errors_m`` (closest approach to each waypoint passed or
+    missed), ``missed_waypoints``, ``flips_completed``, ``crashes``, ``clipped_actions``).
 
     ## Shared control
     The subgoal space is ``info["q"]`` = normalized ``(x, z, pitch)``; :meth:`plan` gives

@@ -24,7 +24,9 @@ class QuadTaskConfig:
     """Task parameters (units in the names).
 
     Attributes:
-        capture_radius_m: a waypoint is reached within this distance.
+        capture_radius_m: a waypoint is reached within this distance; reaching the one
+            after it instead counts it as missed. Either way its error is the closest
+            approach to it on the way.
         crash_speed_m_s: touching the ground faster than this is a crash.
         bounds_m: ``(x_max, z_max)`` beyond which the flight is lost.
         reward_progress_per_m: shaping per metre of progress toward the next waypoint.
@@ -54,6 +56,7 @@ class QuadMetrics:
     cycle_times_s: list[float] = field(default_factory=list)
     waypoint_errors_m: list[float] = field(default_factory=list)
     flips_completed: int = 0
+    missed_waypoints: int = 0
     crashes: int = 0
     clipped_actions: int = 0
 
@@ -64,7 +67,8 @@ class QuadMetrics:
                 "cycle_times_s": list(self.cycle_times_s),
                 "lap_times_s": list(self.cycle_times_s),
                 "waypoint_errors_m": list(self.waypoint_errors_m),
-                "flips_completed": self.flips_completed, "crashes": self.crashes,
+                "flips_completed": self.flips_completed,
+                "missed_waypoints": self.missed_waypoints, "crashes": self.crashes,
                 "clipped_actions": self.clipped_actions}
 
 
@@ -93,6 +97,7 @@ class DiamondTask:
         self._turns = self._turns_of(pitch)
         self._dist = self._distance(np.array([0.0, 0.6]))
         self.crashed = False
+        self._speed = 0.0
 
     @staticmethod
     def _turns_of(pitch: float) -> int:
@@ -117,7 +122,18 @@ class DiamondTask:
         dist = self._distance(pos)
         progress = self._dist - dist
         reached = 0.0
-        if dist <= cfg.capture_radius_m:
+        radius = cfg.capture_radius_m
+        after = (self.next + 1) % len(WAYPOINTS)
+        if not self._inside and dist > radius and \
+                float(np.linalg.norm(pos - self.points[after])) <= radius:
+            # at the waypoint after the one sought: that one was missed
+            met.waypoint_errors_m.append(self._closest)
+            met.missed_waypoints += 1
+            events.append("waypoint_missed")
+            self.next, self._closest = after, math.inf
+            dist = self._distance(pos)
+        self._closest = min(self._closest, dist)
+        if dist <= radius:
             if not self._inside:
                 events.append("waypoint")
                 reached = 1.0
@@ -127,11 +143,10 @@ class DiamondTask:
                     met.cycle_times_s.append(state.t - self._lap_start)
                     self._lap_start = state.t
             self._inside = True
-            self._closest = min(self._closest, dist)
         elif self._inside:  # left the waypoint: record the error, seek the next one
             met.waypoint_errors_m.append(self._closest)
             self._inside, self._closest = False, math.inf
-            self.next = (self.next + 1) % len(WAYPOINTS)
+            self.next = after
             dist = self._distance(pos)
         self._dist = dist
         turns = self._turns_of(float(state.q[2]))
@@ -142,8 +157,10 @@ class DiamondTask:
             met.flips_completed += flipped
             self._turns = turns
         speed = float(np.linalg.norm(state.qd[:2]))
+        impact = max(speed, self._speed)  # the contact may have stopped it within the step
+        self._speed = speed
         out = abs(pos[0]) > cfg.bounds_m[0] or pos[1] > cfg.bounds_m[1]
-        hard = state.sensors["ground_contact"] and (speed > cfg.crash_speed_m_s or
+        hard = state.sensors["ground_contact"] and (impact > cfg.crash_speed_m_s or
                                                     abs(tilt) > math.radians(60))
         lost_low = pos[1] < 0.25 and abs(tilt) > math.pi / 2
         if (hard or lost_low or out) and not self.crashed:

@@ -9,13 +9,14 @@ from .demonstration import Demonstration
 from .learn import learn_subgoals, normalize_commands
 from .mcv import mcv, mcv_naive, mcv_segment
 from .model import SubgoalModel
-from .opbs import kmeans_1d, opbs_segment, operator_primitives
+from .opbs import command_levels, kmeans_1d, opbs_segment, operator_primitives
 
 __all__ = [
     "DEFAULT_SIGMA",
     "Demonstration",
     "SubgoalModel",
     "bnpc_to",
+    "command_levels",
     "kmeans_1d",
     "learn_subgoals",
     "mcv",

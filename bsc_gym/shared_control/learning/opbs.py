@@ -55,11 +55,25 @@ def operator_primitives(inputs: ArrayLike) -> np.ndarray:
     Returns:
         ``(K, m)`` integer labels in {FORWARD, NEUTRAL, BACKWARD}.
     """
+    return command_levels(inputs, 3)
+
+
+def command_levels(inputs: ArrayLike, n_levels: int) -> np.ndarray:
+    """Label each DOF's input with one of ``n_levels`` levels (``n_levels - 1`` thresholds).
+
+    Per DOF, 1-D K-means initialised at ``n_levels`` evenly spaced values from ``max``
+    down to ``min``; ``n_levels = 3`` is eq. (2.1)'s forward / near zero / backward. The
+    threshold segmentation of the dissertation's Fig. 2.5 (2 and 4 thresholds).
+
+    Returns:
+        ``(K, m)`` integer labels, 0 = the level nearest the maximum.
+    """
     u = as_array("inputs", inputs, ndim=2, min_len=1)
+    check_int("n_levels", n_levels, low=2)
     labels = np.empty(u.shape, dtype=np.int64)
     for j in range(u.shape[1]):
         hi, lo = float(u[:, j].max()), float(u[:, j].min())
-        _, labels[:, j] = kmeans_1d(u[:, j], [hi, 0.5 * (hi + lo), lo])
+        _, labels[:, j] = kmeans_1d(u[:, j], np.linspace(hi, lo, n_levels))
     return labels
 
 

@@ -1,0 +1,269 @@
+"""The quadrotor experiments: ``bsc-gym bench quadrotor`` and ``quadrotor-learning``.
+
+Learning (dissertation §2.2.2, §6.2, Figs. 2.5, 6.8, 6.9): a person carries the quadrotor
+through the diamond (a state-only, hand-held demonstration); MCV on its measured
+velocities finds the start and the waypoints, threshold segmentation does not.
+Benchmark: synthetic novice pilots fly the diamond unassisted and with BSC over the
+learned subgoals; lap time, waypoint error, laps flown and crashes, paired per pilot.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+from scipy.signal import find_peaks
+
+from ..envs.core import Plan
+from ..human_models.handheld import handheld_demonstration
+from ..shared_control import BSCConfig, Demonstration, SubgoalModel, learn_subgoals
+from ..shared_control.learning import command_levels, mcv, normalize_commands
+from . import plots
+from .experiments import Options, defaults, fmt, population, provenance, stats_lines, write_report
+from .protocol import RunSpec
+from .runner import run_all
+from .stats import mcnemar_exact, mean_ci
+from .store import ResultStore
+
+ENV_ID = "bsc/QuadrotorAcrobatics-v0"
+#: Learning parameters, fixed a priori on synthetic hand-held demonstrations (seeds 0-9,
+#: never the evaluation runs): a 0.5 s window (50 samples at 100 Hz), gamma 0.3.
+LEARNING: dict[str, Any] = {"method": "mcv", "window": 50, "gamma": 0.3, "min_size": 5,
+                            "seed": 0}
+#: Laps of the hand-held demonstration.
+DEMO_LAPS = 2
+#: One whole pitch turn in normalized units (2 pi over the half-range 2 pi of
+#: [-pi, 3 pi]): the automation asks for whole flips only (``BSCConfig.whole_turns``).
+WHOLE_TURNS = (0.0, 0.0, 1.0)
+#: Paired metrics of the benchmark: (column, label).
+METRICS = (("lap_time_s", "lap time [s]"), ("waypoint_error_m", "waypoint error [m]"),
+           ("laps", "laps flown"), ("flips", "flips completed"))
+#: MCV peaks count when their prominence is at least this fraction of the highest peak.
+PEAK_PROMINENCE = 0.05
+#: A peak or a level switch "marks" a waypoint within this time of its arrival [s].
+MARK_TOL_S = 0.3
+
+
+def quad_plan() -> Plan:
+    """The diamond's plan (the same for every seed)."""
+    env = gym.make(ENV_ID)
+    env.reset(seed=0)
+    plan = env.unwrapped.plan()  # type: ignore[attr-defined]
+    env.close()
+    return plan
+
+
+def handheld_model(opts: Options) -> tuple[Demonstration, pathlib.Path]:
+    """The hand-held demonstration and the subgoals learned from it (cached in ``out``)."""
+    opts.out.mkdir(parents=True, exist_ok=True)
+    demo_path = opts.out / "demo_handheld.parquet"
+    model_path = opts.out / "model_handheld.json"
+    if demo_path.exists():
+        demo = Demonstration.from_parquet(demo_path)
+    else:
+        demo = handheld_demonstration(quad_plan(), laps=DEMO_LAPS, seed=opts.seed_base + 900)
+        demo.to_parquet(demo_path)
+    if not model_path.exists():
+        learn_subgoals(demo, **LEARNING).save_json(model_path)
+    return demo, model_path
+
+
+def arrivals(demo: Demonstration) -> list[tuple[str, float]]:
+    """``(label, time)`` of the start (the first motion) and of each waypoint arrival."""
+    out = [("1", float(demo.t[0]))]
+    for k, e in enumerate(demo.events or ()):
+        if e.startswith("waypoint:"):
+            out.append((e.split(":", 1)[1].removeprefix("wp"), float(demo.t[k])))
+    return out
+
+
+def segmentation(demo: Demonstration, plan: Plan, window: int, gamma: float
+                 ) -> dict[str, Any]:
+    """MCV peaks vs threshold-level switches on a state-only demonstration.
+
+    Returns the velocities, the MCV curve (window-centred), its peak times, the switch
+    times of 2- and 4-threshold level segmentations, the arrival times, and for each
+    segmentation the fraction of its marks within :data:`MARK_TOL_S` of an arrival (or of
+    the start of motion) and the number of arrivals it marks.
+    """
+    vel = normalize_commands(demo.velocities())
+    values = mcv(vel, window)
+    shift = (window - 1) // 2
+    mcv_t = demo.t[shift:shift + values.size]
+    peaks, _ = find_peaks(values, prominence=PEAK_PROMINENCE * float(values.max()))
+    peaks_t = mcv_t[peaks]
+    arr = arrivals(demo)
+    speed = np.linalg.norm(vel, axis=1)
+    moving = np.flatnonzero(speed > 0.2 * float(speed.max()))
+    start = float(demo.t[moving[0]]) if moving.size else float(demo.t[0])
+    marks = np.array([start] + [ta for _, ta in arr[1:]])
+
+    def score(times: np.ndarray) -> tuple[float, int]:
+        if times.size == 0:
+            return math.nan, 0
+        near = np.abs(times[:, None] - marks[None]) <= MARK_TOL_S
+        return float(near.any(axis=1).mean()), int(near.any(axis=0).sum())
+
+    switches = {}
+    for thresholds in (2, 4):
+        lab = command_levels(vel, thresholds + 1)
+        change = np.flatnonzero(np.any(lab[1:] != lab[:-1], axis=1))
+        switches[f"{thresholds} thresholds"] = demo.t[change + 1]
+    scores = {"MCV peaks": score(peaks_t)}
+    scores.update({k: score(v) for k, v in switches.items()})
+    return {"velocities": vel, "mcv_t": mcv_t, "mcv": values, "peaks_t": peaks_t,
+            "switches": switches, "arrivals": [("1", start)] + arr[1:], "scores": scores,
+            "gamma": gamma}
+
+
+def subgoal_errors(model: SubgoalModel, plan: Plan) -> pd.DataFrame:
+    """Each learned subgoal, its nearest waypoint and the distance (normalized and SI)."""
+    from ..envs.quadrotor.world_mujoco import DOF_LIMITS
+
+    half = np.array([(hi - lo) / 2 for lo, hi in DOF_LIMITS])
+    rows = []
+    for k, mean in enumerate(model.means):
+        d = np.linalg.norm(plan.q_norm - mean[None], axis=1)
+        j = int(d.argmin())
+        err = (mean - plan.q_norm[j]) * half
+        rows.append({"subgoal": k + 1, "waypoint": plan.names[j], "count": int(model.counts[k]),
+                     "distance_norm": float(d[j]),
+                     "position_error_m": float(np.linalg.norm(err[:2])),
+                     "pitch_error_deg": float(np.degrees(abs(err[2])))})
+    return pd.DataFrame(rows)
+
+
+def learning_section(opts: Options, demo: Demonstration, model_path: pathlib.Path
+                     ) -> list[str]:
+    """Learning figures and the report section on them."""
+    plan = quad_plan()
+    seg = segmentation(demo, plan, LEARNING["window"], LEARNING["gamma"])
+    fig1 = plots.velocities_levels_mcv(
+        demo.t, seg["velocities"], ["v_x", "v_z", "omega_y"], seg["switches"], seg["mcv_t"],
+        seg["mcv"], seg["gamma"], seg["peaks_t"], dict(seg["arrivals"]),
+        opts.out / "fig_2_5_6_9_velocities_mcv.png")
+    model = SubgoalModel.load_json(model_path)
+    opbs = learn_subgoals(demo, method="opbs", min_size=LEARNING["min_size"], seed=0)
+    idx_mcv = np.asarray(model.meta["extracted_index"], dtype=int)
+    fig2 = plots.plane_subgoals(demo.q, {"MCV points": demo.q[idx_mcv]}, model.means,
+                                plan.q_norm, opts.out / "fig_6_8_learning.png")
+    errors = subgoal_errors(model, plan)
+    errors.to_csv(opts.out / "learned_subgoals.csv", index=False)
+    opbs_errors = subgoal_errors(opbs, plan)
+    arr = ", ".join(f"{lab} at {ta:.2f} s" for lab, ta in seg["arrivals"])
+    lines = ["## Learning from the hand-held demonstration", "",
+             f"{DEMO_LAPS} laps carried by hand, {len(demo)} samples at 100 Hz, states only "
+             f"(no inputs). Start of motion and arrivals: {arr}.", "",
+             "MCV peaks (prominence >= "
+             f"{PEAK_PROMINENCE} of the highest): "
+             + ", ".join(f"{t:.2f} s" for t in seg["peaks_t"]) + ".", "",
+             f"| segmentation | marks | within {MARK_TOL_S} s of an arrival | arrivals "
+             f"marked (of {len(seg['arrivals'])}) |", "|---|---|---|---|"]
+    counts = {"MCV peaks": len(seg["peaks_t"]),
+              **{k: len(v) for k, v in seg["switches"].items()}}
+    for name, (frac, marked) in seg["scores"].items():
+        lines.append(f"| {name} | {counts[name]} | {fmt(100 * frac, 0)} % | {marked} |")
+    lines += ["", f"Learned subgoals (MCV, {json.dumps(LEARNING)}), in temporal order:", "",
+              "```", errors.round(3).to_string(index=False), "```", "",
+              f"OPbS on the same velocities extracts {len(opbs.meta['extracted_index'])} of "
+              f"{len(demo)} samples and learns {opbs.n_subgoals} subgoals; "
+              f"{int((opbs_errors['distance_norm'] > 0.15).sum())} of them are more than 0.15 "
+              "(normalized) from every waypoint.", "",
+              f"![velocities and MCV]({fig1.name})", "", f"![learned subgoals]({fig2.name})",
+              ""]
+    return lines
+
+
+def quadrotor_learning(opts: Options) -> pathlib.Path:
+    """§2.2.2 / §6.2: learning the diamond from a hand-held, state-only demonstration."""
+    demo, model_path = handheld_model(opts)
+    lines = ["# quadrotor-learning: subgoals from a hand-held demonstration", ""]
+    lines += learning_section(opts, demo, model_path)
+    return write_report(opts, lines)
+
+
+def per_operator(rows: pd.DataFrame) -> pd.DataFrame:
+    """One row per (condition, pilot): lap time, waypoint error, laps, flips, crashed."""
+    g = rows.groupby(["condition", "operator_id"])
+    out = g.agg(waypoint_error_m=("waypoint_error_m", "first"),
+                flips=("flips_completed", "first"), crashed=("crashes", "first"),
+                episode_time_s=("episode_time_s", "first")).reset_index()
+    laps = rows[rows["cycle"] > 0].groupby(["condition", "operator_id"]).agg(
+        lap_time_s=("cycle_time_s", "mean"), laps=("cycle", "count")).reset_index()
+    out = out.merge(laps, on=["condition", "operator_id"], how="left")
+    out["laps"] = out["laps"].fillna(0).astype(int)
+    out["crashed"] = out["crashed"] > 0
+    return out
+
+
+def quadrotor(opts: Options) -> pathlib.Path:
+    """Novice pilots unassisted vs with BSC on the diamond (lap time, error, crashes)."""
+    opts = defaults(opts, 12, 3)
+    demo, model_path = handheld_model(opts)
+    config = BSCConfig(whole_turns=WHOLE_TURNS)
+    specs = []
+    for i in range(opts.n_operators):
+        for k, cond in enumerate(("manual", "bsc")):
+            specs.append(RunSpec(
+                experiment="quadrotor", condition=cond,
+                operator=population(opts, i, task="quadrotor"),
+                seed=opts.seed_base + 1000 * (k + 1) + i, cycles=opts.n_cycles,
+                env_id=ENV_ID, model_path=None if cond == "manual" else str(model_path),
+                controller=(("whole_turns", WHOLE_TURNS),),
+                max_episode_steps=4000 * opts.n_cycles))
+    store = ResultStore(opts.out)
+    run_all(specs, store, backend=opts.backend, n_jobs=opts.jobs, address=opts.address,
+            progress=opts.progress)
+    rows = store.load()
+    rows = rows[rows["run_id"].isin({s.run_id for s in specs})]
+    per_op = per_operator(rows)
+    per_op.to_csv(opts.out / "per_operator.csv", index=False)
+    summary = []
+    for cond in ("manual", "bsc"):
+        sub = per_op[per_op["condition"] == cond]
+        row: dict[str, Any] = {"condition": cond, "n_operators": len(sub),
+                               "crashes": int(sub["crashed"].sum())}
+        for col, _ in METRICS:
+            row[f"{col}_mean"], row[f"{col}_ci_low"], row[f"{col}_ci_high"] = mean_ci(sub[col])
+        summary.append(row)
+    table = pd.DataFrame(summary)
+    table.to_csv(opts.out / "summary.csv", index=False)
+    wide = per_op.pivot(index="operator_id", columns="condition", values="crashed")
+    crash = mcnemar_exact(wide["manual"].to_numpy(), wide["bsc"].to_numpy())
+    fig = plots.box_by_condition(per_op, [("lap_time_s", "lap time [s]"),
+                                          ("waypoint_error_m", "waypoint error [m]"),
+                                          ("laps", "laps flown")],
+                                 opts.out / "fig_quadrotor_boxplots.png",
+                                 "novice pilots, manual vs BSC")
+    lines = ["# quadrotor: novice pilots, manual vs BSC", "",
+             f"{opts.n_operators} synthetic novice pilots fly {opts.n_cycles} lap(s) of the "
+             "diamond (a flip from 2 to 3, an inverted flip from 3 to 4) unassisted and with "
+             "BSC over the subgoals learned from a hand-held demonstration; an episode ends "
+             f"after them, on a crash, or at {40 * opts.n_cycles} s. Lap times count "
+             "laps flown; the waypoint error is the closest approach inside the 0.2 m "
+             "capture radius, averaged over a run.", "",
+             "| condition | n | lap time [s] (95 % CI) | waypoint error [m] (95 % CI) | "
+             "laps flown (95 % CI) | flips | crashed |", "|---|---|---|---|---|---|---|"]
+    for _, r in table.iterrows():
+        lines.append(
+            f"| {r['condition']} | {r['n_operators']} | {fmt(r['lap_time_s_mean'])} "
+            f"({fmt(r['lap_time_s_ci_low'])}-{fmt(r['lap_time_s_ci_high'])}) | "
+            f"{fmt(r['waypoint_error_m_mean'], 3)} ({fmt(r['waypoint_error_m_ci_low'], 3)}-"
+            f"{fmt(r['waypoint_error_m_ci_high'], 3)}) | {fmt(r['laps_mean'])} "
+            f"({fmt(r['laps_ci_low'])}-{fmt(r['laps_ci_high'])}) | {fmt(r['flips_mean'])} | "
+            f"{r['crashes']} of {r['n_operators']} |")
+    lines += ["", "Paired, per pilot (manual -> BSC; lap time over pilots with laps in both):",
+              ""] + stats_lines(per_op, "manual", "bsc", METRICS)
+    lines += ["", f"Crashes, McNemar exact test: {crash.a_only} pilots crashed only manually, "
+              f"{crash.b_only} only with BSC, {crash.both} in both; p = {crash.p:.2g}.", "",
+              f"![box plots]({fig.name})", ""]
+    lines += learning_section(opts, demo, model_path)
+    lines += provenance(opts, model_path, {"laps per run": opts.n_cycles}, env_id=ENV_ID,
+                        demonstration=f"a {DEMO_LAPS}-lap hand-held demonstration",
+                        learning=LEARNING, config=config)
+    return write_report(opts, lines)
