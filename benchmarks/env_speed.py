@@ -1,4 +1,4 @@
-"""Speed of bsc/ExcavatorTrenchLoad-v0, as ratios against raw physics in the same run.
+"""Speed of the task envs, as ratios against raw physics in the same run.
 
     python benchmarks/env_speed.py
 
@@ -9,7 +9,9 @@ soil model cuts, pours and relaxes as in real use. Reported:
   same steps (aim <= 1.3x; Gymnasium's Hopper-v5 is ~1.4x on this machine, FACTS.md);
 - the soil model's cost per step at two grid resolutions (48 x 64 and 192 x 256 cells)
   and the cells its relaxation visits: per-step soil work touches only the tiles near
-  recent changes, so it follows the disturbed area (in cells), not the container's size.
+  recent changes, so it follows the disturbed area (in cells), not the container's size;
+- for bsc/QuadrotorAcrobatics-v0 (replaying a skilled pilot's laps): steps/s, real-time
+  factor and the same ratio to its raw physics.
 """
 
 from __future__ import annotations
@@ -24,6 +26,9 @@ import numpy as np
 from bsc_gym.envs.excavator import ExcavatorConfig, ExcavatorTrenchLoadEnv, world_mujoco
 from bsc_gym.envs.excavator.scripted import follow_plan
 from bsc_gym.envs.excavator.soil import SoilGrid
+from bsc_gym.envs.quadrotor import QuadrotorAcrobaticsEnv
+from bsc_gym.envs.quadrotor import world_mujoco as quad_world
+from bsc_gym.human_models import make_operator, run_operator
 
 SOIL_METHODS = ("depth_at", "cut", "deposit", "relax")
 
@@ -71,7 +76,7 @@ class SoilTimer:
             setattr(SoilGrid, name, fn)
 
 
-def replay(env: ExcavatorTrenchLoadEnv, actions: np.ndarray) -> float:
+def replay(env: Any, actions: np.ndarray) -> float:
     """Wall seconds for ``env.step`` over ``actions`` after a seeded reset."""
     env.reset(seed=0)
     t0 = time.perf_counter()
@@ -81,14 +86,14 @@ def replay(env: ExcavatorTrenchLoadEnv, actions: np.ndarray) -> float:
 
 
 class PhysicsTimer:
-    """Accumulates the wall time of the ``mujoco.mj_step`` calls made inside env.step."""
+    """Accumulates the wall time of the ``mujoco.mj_step`` calls a world module makes."""
 
-    def __init__(self) -> None:
+    def __init__(self, module: Any = world_mujoco) -> None:
         self.seconds = 0.0
+        self.module = module
 
     def __enter__(self) -> PhysicsTimer:
-        self._saved = world_mujoco.mujoco.mj_step
-        original = self._saved
+        original = mujoco.mj_step
 
         def timed(*args: Any, **kwargs: Any) -> Any:
             t0 = time.perf_counter()
@@ -97,11 +102,11 @@ class PhysicsTimer:
             finally:
                 self.seconds += time.perf_counter() - t0
 
-        world_mujoco.mujoco = _PatchedMujoco(timed)  # type: ignore[assignment]
+        self.module.mujoco = _PatchedMujoco(timed)
         return self
 
     def __exit__(self, *exc: Any) -> None:
-        world_mujoco.mujoco = mujoco
+        self.module.mujoco = mujoco
 
 
 class _PatchedMujoco:
@@ -156,7 +161,29 @@ def main(argv: list[str] | None = None) -> int:
               f"({best_total / steps * 1e6:.0f} us); relaxation visits "
               f"{np.mean(visited) / 2:.0f} cells per pass = {np.mean(visited) / 2 / cells:.0%} "
               f"of the grid")
+    quadrotor(args.repeats)
     return 0
+
+
+def quadrotor(repeats: int) -> None:
+    """The quadrotor's step cost against its raw physics (a skilled pilot's 2 laps)."""
+    env = QuadrotorAcrobaticsEnv()
+    pilot = make_operator("skilled", task="quadrotor", dt=env.dt)
+    actions = run_operator(env, pilot, cycles=2, seed=0).u
+    best_env, best_phys = float("inf"), float("inf")
+    for _ in range(repeats):
+        with PhysicsTimer(quad_world) as physics:
+            total = replay(env, actions)
+        if total < best_env:
+            best_env, best_phys = total, physics.seconds
+    steps = len(actions)
+    per_step = best_env / steps
+    print(f"quadrotor: {steps} steps of a skilled pilot's 2 laps, control "
+          f"{1 / env.dt:.0f} Hz, {env.frame_skip} substeps of "
+          f"{env.model.opt.timestep * 1e3:.0f} ms: env.step {per_step * 1e6:.0f} us -> "
+          f"{1 / per_step:.0f} steps/s, real-time factor {env.dt / per_step:.0f}x; raw "
+          f"physics {best_phys / steps * 1e6:.0f} us -> env.step is "
+          f"{best_env / best_phys:.2f}x its raw physics (aim <= 1.3x)")
 
 
 if __name__ == "__main__":

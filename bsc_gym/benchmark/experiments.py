@@ -566,7 +566,19 @@ def conflict(opts: Options) -> pathlib.Path:
 
 # ------------------------------------------------------------------ registry
 
-from .quadrotor import quadrotor, quadrotor_learning  # noqa: E402 (uses the helpers above)
+def quadrotor(opts: Options) -> pathlib.Path:
+    """Novice pilots unassisted vs with BSC on the diamond (see :mod:`.quadrotor`)."""
+    from .quadrotor import quadrotor as run
+
+    return run(opts)
+
+
+def quadrotor_learning(opts: Options) -> pathlib.Path:
+    """Learning the diamond from a hand-held, state-only demonstration (:mod:`.quadrotor`)."""
+    from .quadrotor import quadrotor_learning as run
+
+    return run(opts)
+
 
 EXPERIMENTS: dict[str, Callable[[Options], pathlib.Path]] = {
     "seed-6.2": seed_6_2,

@@ -74,11 +74,12 @@ def handheld_model(opts: Options) -> tuple[Demonstration, pathlib.Path]:
 
 
 def arrivals(demo: Demonstration) -> list[tuple[str, float]]:
-    """``(label, time)`` of the start (the first motion) and of each waypoint arrival."""
-    out = [("1", float(demo.t[0]))]
+    """``(label, time)`` of the departure and of each waypoint arrival (demo events)."""
+    out = []
     for k, e in enumerate(demo.events or ()):
-        if e.startswith("waypoint:"):
-            out.append((e.split(":", 1)[1].removeprefix("wp"), float(demo.t[k])))
+        kind, _, name = e.partition(":")
+        if kind in ("depart", "waypoint"):
+            out.append((name.removeprefix("wp"), float(demo.t[k])))
     return out
 
 
@@ -89,7 +90,7 @@ def segmentation(demo: Demonstration, plan: Plan, window: int, gamma: float
     Returns the velocities, the MCV curve (window-centred), its peak times, the switch
     times of 2- and 4-threshold level segmentations, the arrival times, and for each
     segmentation the fraction of its marks within :data:`MARK_TOL_S` of an arrival (or of
-    the start of motion) and the number of arrivals it marks.
+    the departure) and the number of those it marks.
     """
     vel = normalize_commands(demo.velocities())
     values = mcv(vel, window)
@@ -98,10 +99,7 @@ def segmentation(demo: Demonstration, plan: Plan, window: int, gamma: float
     peaks, _ = find_peaks(values, prominence=PEAK_PROMINENCE * float(values.max()))
     peaks_t = mcv_t[peaks]
     arr = arrivals(demo)
-    speed = np.linalg.norm(vel, axis=1)
-    moving = np.flatnonzero(speed > 0.2 * float(speed.max()))
-    start = float(demo.t[moving[0]]) if moving.size else float(demo.t[0])
-    marks = np.array([start] + [ta for _, ta in arr[1:]])
+    marks = np.array([ta for _, ta in arr])
 
     def score(times: np.ndarray) -> tuple[float, int]:
         if times.size == 0:
@@ -117,7 +115,7 @@ def segmentation(demo: Demonstration, plan: Plan, window: int, gamma: float
     scores = {"MCV peaks": score(peaks_t)}
     scores.update({k: score(v) for k, v in switches.items()})
     return {"velocities": vel, "mcv_t": mcv_t, "mcv": values, "peaks_t": peaks_t,
-            "switches": switches, "arrivals": [("1", start)] + arr[1:], "scores": scores,
+            "switches": switches, "arrivals": arr, "scores": scores,
             "gamma": gamma}
 
 
@@ -158,7 +156,7 @@ def learning_section(opts: Options, demo: Demonstration, model_path: pathlib.Pat
     arr = ", ".join(f"{lab} at {ta:.2f} s" for lab, ta in seg["arrivals"])
     lines = ["## Learning from the hand-held demonstration", "",
              f"{DEMO_LAPS} laps carried by hand, {len(demo)} samples at 100 Hz, states only "
-             f"(no inputs). Start of motion and arrivals: {arr}.", "",
+             f"(no inputs). Departure and arrivals: {arr}.", "",
              "MCV peaks (prominence >= "
              f"{PEAK_PROMINENCE} of the highest): "
              + ", ".join(f"{t:.2f} s" for t in seg["peaks_t"]) + ".", "",

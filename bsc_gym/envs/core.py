@@ -151,10 +151,10 @@ def check_action(action: Any, space: gym.spaces.Box) -> tuple[FloatArray, int]:
         ) from exc
     if arr.shape != space.shape:
         raise ValueError(f"action: expected shape {space.shape}, got {arr.shape} ({action!r})")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError(f"action: expected finite values in [{space.low.min()}, "
                          f"{space.high.max()}], got {arr}")
-    clipped = np.clip(arr, space.low, space.high)
+    clipped = np.minimum(np.maximum(arr, space.low), space.high)  # np.clip, less overhead
     return clipped, int(np.count_nonzero(clipped != arr))
 
 

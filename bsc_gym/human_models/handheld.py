@@ -65,7 +65,8 @@ def handheld_demonstration(plan: Plan, *, laps: int = 1, seed: int | None = None
     """Carry the vehicle through ``plan``'s subgoals ``laps`` times, back to the first.
 
     Returns a state-only :class:`Demonstration` (normalized ``q``, ``u = None``) whose
-    ``events`` mark ``waypoint:<name>`` at each arrival.
+    ``events`` mark ``depart:<first name>`` when it starts to move and
+    ``waypoint:<name>`` at each arrival.
     """
     tr = traits if traits is not None else HandheldTraits()
     check_int("laps", laps, low=1, high=100)
@@ -84,6 +85,7 @@ def handheld_demonstration(plan: Plan, *, laps: int = 1, seed: int | None = None
     width = max(int(round(tr.turn_s * tr.rate_hz)), 1)
     q = uniform_filter1d(q, width, axis=0, mode="nearest")
     events = [""] * times.size
+    events[int(np.searchsorted(times, tr.dwell_s))] = f"depart:{plan.names[0]}"
     for k, t_arr in zip(order[1:], arrivals[1:], strict=True):
         events[min(int(np.searchsorted(times, t_arr)), times.size - 1)] = \
             f"waypoint:{plan.names[k]}"

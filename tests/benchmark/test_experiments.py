@@ -57,3 +57,26 @@ def test_counterbalanced_order_with_practice_reports_the_order_effect(tmp_path):
     rows = pd.concat(pd.read_parquet(f) for f in (tmp_path / "runs").glob("*.parquet"))
     stages = rows.drop_duplicates("run_id").sort_values("seed")
     assert set(stages["condition"]) == {"manual", "bsc"}
+
+
+def test_quadrotor_benchmark_smoke_from_the_cli(tmp_path):
+    args = ["bench", "quadrotor", "--out", str(tmp_path), "--operators", "2", "--cycles", "1",
+            "--backend", "sequential", "--quiet"]
+    assert main(args) == 0
+    summary = pd.read_csv(tmp_path / "summary.csv")
+    assert summary["condition"].tolist() == ["manual", "bsc"]
+    for col in ("lap_time_s_mean", "waypoint_error_m_mean", "laps_mean", "crashes"):
+        assert col in summary
+    per_op = pd.read_csv(tmp_path / "per_operator.csv")
+    assert len(per_op) == 4 and set(per_op["crashed"]) <= {True, False}
+    report = (tmp_path / "report.md").read_text()
+    assert "McNemar" in report and "MCV peaks" in report and "whole_turns" in report
+    for fig in ("fig_quadrotor_boxplots.png", "fig_2_5_6_9_velocities_mcv.png",
+                "fig_6_8_learning.png"):
+        assert (tmp_path / fig).stat().st_size > 10_000
+    learned = pd.read_csv(tmp_path / "learned_subgoals.csv")
+    assert sorted(learned["waypoint"]) == ["wp1", "wp2", "wp3", "wp4"]
+    runs = sorted((tmp_path / "runs").glob("*.parquet"))
+    mtimes = [r.stat().st_mtime for r in runs]
+    assert len(runs) == 4 and main(args) == 0  # resumes: nothing is run again
+    assert [r.stat().st_mtime for r in sorted((tmp_path / "runs").glob("*.parquet"))] == mtimes

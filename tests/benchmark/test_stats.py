@@ -55,3 +55,18 @@ def test_paired_validates():
         paired([1.0, 2.0], [1.0])
     with pytest.raises(ValueError, match="finite"):
         paired([1.0, np.nan], [1.0, 2.0])
+
+
+def test_mcnemar_exact_hand_worked():
+    from bsc_gym.benchmark.stats import mcnemar_exact
+
+    a = [True, True, True, False, False, True, False, False]  # baseline crashed
+    b = [False, False, True, False, False, False, False, True]  # treatment crashed
+    r = mcnemar_exact(a, b)
+    assert (r.n, r.a_only, r.b_only, r.both) == (8, 3, 1, 1)
+    # discordant 4, b_only 1: two-sided binomial = 2 * P(X <= 1 | 4, 1/2) = 2 * 5/16
+    assert r.p == pytest.approx(10 / 16)
+    assert mcnemar_exact([False] * 3, [False] * 3).p == 1.0
+    assert mcnemar_exact([True] * 6, [False] * 6).p == pytest.approx(2 / 64)
+    with pytest.raises(ValueError, match="equal length"):
+        mcnemar_exact([True], [True, False])

@@ -134,3 +134,41 @@ def test_filter_parameters_are_validated():
         AxisLimit(0)
     with pytest.raises(ValueError, match=r"p: expected a value in \[0, 1\]"):
         Laggy(p=1.5)
+
+
+def test_flick_is_delayed_timed_and_followed_by_a_rest():
+    from bsc_gym.human_models.motor import Flick
+
+    f = Flick(delay_s=0.2, timing_cv=0.0, rest_s=0.3)
+    f.reset(np.random.default_rng(0), 0.01)
+    assert not f.busy and f() == 0.0
+    f.start(-2.0, 0.15)
+    out = [f() for _ in range(100)]
+    assert out[:20] == [0.0] * 20  # the reaction delay
+    assert out[20:35] == [-1.0] * 15  # held for its duration at full deflection
+    assert all(v == 0.0 for v in out[35:])
+    f.reset(np.random.default_rng(0), 0.01)
+    f.start(1.0, 0.1)
+    seen = []
+    for k in range(60):
+        if k == 15:
+            f.start(1.0, 0.1)  # while resting: ignored
+        seen.append(f())
+    assert sum(seen) == 10.0
+
+
+def test_flick_timing_spread_matches_its_cv():
+    from bsc_gym.human_models.motor import Flick
+
+    rng = np.random.default_rng(3)
+    lengths = []
+    for _ in range(400):
+        f = Flick(delay_s=0.0, timing_cv=0.25, rest_s=0.0)
+        f.reset(rng, 0.001)
+        f.start(1.0, 0.2)
+        lengths.append(sum(f() for _ in range(1000)) * 0.001)
+    lengths = np.asarray(lengths)
+    assert lengths.mean() == pytest.approx(0.2, rel=0.05)
+    assert lengths.std() / lengths.mean() == pytest.approx(0.25, rel=0.15)
+    with pytest.raises(ValueError, match="timing_cv"):
+        Flick(timing_cv=2.0)

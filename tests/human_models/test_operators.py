@@ -17,6 +17,7 @@ from bsc_gym.human_models import (
     run_operator,
 )
 from bsc_gym.human_models.operator import practised
+from bsc_gym.human_models.presets import CALIBRATION_POPULATION_SEEDS, CALIBRATION_SEED_BASE
 
 ENV_ID = "bsc/ExcavatorTrenchLoad-v0"
 
@@ -144,3 +145,53 @@ def test_operator_traits_are_flat_and_complete():
     assert traits["operator_id"] == "x"
     assert {"reaction_delay_s", "max_axes", "planner.precision", "planner.dig_depth_m"} <= \
         set(traits)
+
+
+# ------------------------------------------------------------------ pilots (quadrotor)
+
+
+def _quad_obs(x=0.0, z=0.04, pitch=-0.5):
+    obs = np.zeros(8, dtype=np.float32)
+    obs[:3] = (x, z, pitch)
+    return obs
+
+
+def test_a_pilot_flicks_only_on_flip_legs_and_above_its_altitude_guard():
+    from bsc_gym.envs.core import Plan
+
+    q = np.array([[0.0, 0.0, -0.5], [0.0, 0.04, -0.5], [0.0, 0.04, 0.5], [0.0, 0.0, -0.5]])
+    plan = Plan(("a", "b", "c", "d"), q, q, np.zeros((4, 3)))
+    pilot = make_operator("skilled", task="quadrotor", dt=0.01, planner__hesitation_s=0.0,
+                          reaction_delay_s=0.1, motor_noise=0.0)
+    pilot.reset(seed=0, plan=plan)
+    for _ in range(5):  # at "a" already
+        pilot.act(_quad_obs(z=0.0, pitch=-0.5), {})
+    assert pilot.planner.subgoal == "b"
+    # leg to "b" (no turn planned): a whole turn of pitch error is not flown back
+    pitch = []
+    while pilot.planner.subgoal == "b" and len(pitch) < 100:
+        pitch.append(pilot.act(_quad_obs(z=0.04, pitch=0.5), {})[2])
+    assert max(abs(p) for p in pitch) == 0.0
+    assert pilot.planner.subgoal == "c"  # "b" counted as reached modulo the turn
+    # leg to "c" (a flip planned) but too low: no flick
+    low = [pilot.act(_quad_obs(z=-0.5, pitch=-0.5), {})[2] for _ in range(50)]
+    assert max(low) == 0.0
+    # high enough: one flick, full deflection, after the reaction delay, timed ~half a turn
+    flick = np.array([pilot.act(_quad_obs(z=0.04, pitch=-0.5), {})[2] for _ in range(40)])
+    on = np.flatnonzero(flick > 0)
+    assert on[0] == pytest.approx(10, abs=1) and flick.max() == 1.0
+    assert 0.1 < on.size * 0.01 < 0.25  # half of a 1.0 turn at 3.0 turns/s is 0.17 s
+
+
+def test_novice_pilots_fly_the_diamond_with_flicks():
+    env = gym.make("bsc/QuadrotorAcrobatics-v0")
+    pilots = novice_population(3, CALIBRATION_POPULATION_SEEDS[0], task="quadrotor",
+                               dt=env.unwrapped.dt)
+    laps = []
+    for k, pilot in enumerate(pilots):
+        run = run_operator(env, pilot, cycles=1, seed=CALIBRATION_SEED_BASE + k)
+        laps.append(run.metrics["laps_completed"])
+        assert run.metrics["flips_completed"] >= 1
+        assert np.all(np.abs(run.u) <= 1.0)
+    assert sum(laps) >= 2
+    env.close()

@@ -257,3 +257,29 @@ def test_inside_the_aehr_the_human_dominates():
     assert inside, "never entered the AEHR"
     assert all(d["authority"] == 0.3 for d in inside)
     assert len({d["target"] for d in inside}) == 1  # prediction frozen
+
+
+def test_whole_turns_round_the_automatic_error_and_only_join_the_operator():
+    # subgoal 1 is a whole turn (1.0) ahead in DOF 1 and 0.4 ahead in DOF 0
+    model = SubgoalModel.from_means([[0.0, 0.0], [0.4, 1.0]])
+    cfg = BSCConfig(whole_turns=(0.0, 1.0))
+    ctrl = BSCController(model, cfg)
+    ctrl.reset(np.array([0.0, 0.04]))  # a small tilt on the turning DOF
+    xi_of = lambda u, d: cfg.nu * max(float(u @ d) / np.linalg.norm(d), 0.0)  # noqa: E731
+    # the operator pushes DOF 0 only: the automation does not start the turn
+    u = np.array([1.0, 0.0])
+    _, diag = ctrl.step(np.array([0.0, 0.04]), u, dt=0.05)
+    d = np.array([0.4, 0.96])
+    assert diag["u_auto"][1] == 0.0
+    assert diag["u_auto"][0] == pytest.approx(np.tanh(0.5 * xi_of(u, d) * 0.4))
+    # the operator starts the turn: the automation joins it with a whole turn's error
+    u = np.array([1.0, 1.0])
+    _, diag = ctrl.step(np.array([0.0, 0.04]), u, dt=0.05)
+    assert diag["u_auto"][1] == pytest.approx(np.tanh(0.5 * xi_of(u, d) * 1.0))
+    # past half the turn the rounded error is zero: the flight controller finishes it
+    _, diag = ctrl.step(np.array([0.0, 0.6]), u, dt=0.05)
+    assert diag["u_auto"][1] == 0.0
+    with pytest.raises(ValueError, match="whole_turns"):
+        BSCController(model, BSCConfig(whole_turns=(0.0, 1.0, 1.0)))
+    with pytest.raises(ValueError, match=r"whole_turns\[0\]"):
+        BSCConfig(whole_turns=(-1.0, 0.0))

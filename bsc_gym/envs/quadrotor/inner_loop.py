@@ -97,17 +97,17 @@ class InnerLoop:
         rate [rad/s].
         """
         cfg = self.config
-        target = self.scale * np.clip(command, -1.0, 1.0)
-        ax = cfg.k_v_per_s * (target[0] - vel[0])
-        az = cfg.k_v_per_s * (target[1] - vel[1])
+        cx, cz, cw = (min(max(float(c), -1.0), 1.0) for c in command)
+        ax = cfg.k_v_per_s * (cfg.max_speed_x_m_s * cx - float(vel[0]))
+        az = cfg.k_v_per_s * (cfg.max_speed_z_m_s * cz - float(vel[1]))
         turns = round(pitch / (2 * math.pi))
         tilt = pitch - 2 * math.pi * turns  # wrapped to (-pi, pi]
         flipping = abs(tilt) > cfg.flip_zone_rad and abs(rate) > cfg.flip_min_rate_rad_s
         if flipping:  # carry the turn through the inverted half at full rate
             rate_ref = math.copysign(cfg.max_rate_rad_s, rate)
             self.pitch_ref = pitch + rate_ref * self.dt
-        elif abs(command[2]) > cfg.rate_deadband:  # acro: follow the commanded rate
-            rate_ref = float(target[2])
+        elif abs(cw) > cfg.rate_deadband:  # acro: follow the commanded rate
+            rate_ref = cfg.max_rate_rad_s * cw
             self.pitch_ref += rate_ref * self.dt
             # keep the reference within reach (a blocked rotation must not wind up)
             self.pitch_ref = min(max(self.pitch_ref, pitch - 1.0), pitch + 1.0)
@@ -124,4 +124,5 @@ class InnerLoop:
                                  + cfg.k_d_per_s * (rate_ref - rate))
         half = 0.5 * collective
         diff = torque / (2 * self.arm)
-        return np.clip(np.array([half + diff, half - diff]), 0.0, self.max_thrust)
+        top = self.max_thrust
+        return np.array([min(max(half + diff, 0.0), top), min(max(half - diff, 0.0), top)])

@@ -104,8 +104,9 @@ class DiamondTask:
         """Whole turns of an (unwrapped) pitch, counted when near upright."""
         return int(round(pitch / (2 * math.pi)))
 
-    def _distance(self, pos: FloatArray) -> float:
-        return float(np.linalg.norm(pos - self.points[self.next]))
+    def _distance(self, pos: FloatArray, k: int | None = None) -> float:
+        px, pz = self.points[self.next if k is None else k]
+        return math.hypot(float(pos[0]) - px, float(pos[1]) - pz)
 
     def observation(self, state: State) -> FloatArray:
         """``[x, z, pitch, v_x, v_z, omega]`` normalized, then ``sin, cos`` of pitch."""
@@ -124,8 +125,7 @@ class DiamondTask:
         reached = 0.0
         radius = cfg.capture_radius_m
         after = (self.next + 1) % len(WAYPOINTS)
-        if not self._inside and dist > radius and \
-                float(np.linalg.norm(pos - self.points[after])) <= radius:
+        if not self._inside and dist > radius and self._distance(pos, after) <= radius:
             # at the waypoint after the one sought: that one was missed
             met.waypoint_errors_m.append(self._closest)
             met.missed_waypoints += 1
@@ -156,7 +156,7 @@ class DiamondTask:
             events.extend(["flip_complete"] * flipped)
             met.flips_completed += flipped
             self._turns = turns
-        speed = float(np.linalg.norm(state.qd[:2]))
+        speed = math.hypot(float(state.qd[0]), float(state.qd[1]))
         impact = max(speed, self._speed)  # the contact may have stopped it within the step
         self._speed = speed
         out = abs(pos[0]) > cfg.bounds_m[0] or pos[1] > cfg.bounds_m[1]

@@ -100,9 +100,9 @@ class QuadrotorWorld(RendersOffscreen):
 
     def _state(self, command: FloatArray) -> State:
         d = self.data
-        touching = any(
-            {int(c.geom1), int(c.geom2)} == {self._hull, self._ground}
-            for c in d.contact[: d.ncon])
+        pairs = d.contact.geom[: d.ncon]
+        touching = bool(np.any((pairs == self._hull).any(axis=1)
+                               & (pairs == self._ground).any(axis=1))) if d.ncon else False
         return State(t=float(d.time), q=d.qpos[self._qadr].copy(),
                      qd=d.qvel[self._vadr].copy(), command=command,
                      sensors={"ground_contact": touching, "thrust_n": d.act.copy()})
