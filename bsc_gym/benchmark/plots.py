@@ -182,11 +182,12 @@ def _arm_points(geo: Any, q: np.ndarray) -> np.ndarray:
 def velocities_levels_mcv(t: np.ndarray, velocities: np.ndarray, names: Sequence[str],
                           switches: Mapping[str, np.ndarray], mcv_t: np.ndarray,
                           mcv_values: np.ndarray, gamma: float, peaks_t: np.ndarray,
-                          arrivals: Mapping[str, float], path: pathlib.Path) -> pathlib.Path:
+                          arrivals: Sequence[tuple[str, float]], path: pathlib.Path
+                          ) -> pathlib.Path:
     """Velocities, threshold-level switches and MCV of a state-only demo (Figs. 2.5, 6.9).
 
     ``switches`` maps a label (e.g. "2 thresholds") to the switch times of that
-    segmentation; ``arrivals`` maps a waypoint label to its arrival time.
+    segmentation; ``arrivals`` are ``(waypoint label, arrival time)`` pairs.
     """
     plt = _plt()
     fig, axes = plt.subplots(3, 1, figsize=(8, 6.6), sharex=True, constrained_layout=True,
@@ -208,7 +209,7 @@ def velocities_levels_mcv(t: np.ndarray, velocities: np.ndarray, names: Sequence
     axes[2].set_xlabel("time [s]")
     axes[2].legend(loc="upper right", fontsize=8)
     for ax in axes:
-        for label, ta in arrivals.items():
+        for label, ta in arrivals:
             ax.axvline(ta, color="C2", ls="--", lw=0.7)
             if ax is axes[0]:
                 ax.text(ta, ax.get_ylim()[1], label, color="C2", ha="center", va="bottom")

@@ -31,9 +31,10 @@ from .stats import mcnemar_exact, mean_ci
 from .store import ResultStore
 
 ENV_ID = "bsc/QuadrotorAcrobatics-v0"
-#: Learning parameters, fixed a priori on synthetic hand-held demonstrations (seeds 0-9,
-#: never the evaluation runs): a 0.5 s window (50 samples at 100 Hz), gamma 0.3.
-LEARNING: dict[str, Any] = {"method": "mcv", "window": 50, "gamma": 0.3, "min_size": 5,
+#: Learning parameters, fixed a priori on synthetic hand-held demonstrations (seeds 0-19,
+#: never the evaluation runs; 19 of 20 give the four waypoints): a 0.5 s window (50
+#: samples at 100 Hz), gamma 0.25.
+LEARNING: dict[str, Any] = {"method": "mcv", "window": 50, "gamma": 0.25, "min_size": 5,
                             "seed": 0}
 #: Laps of the hand-held demonstration.
 DEMO_LAPS = 2
@@ -143,7 +144,7 @@ def learning_section(opts: Options, demo: Demonstration, model_path: pathlib.Pat
     seg = segmentation(demo, plan, LEARNING["window"], LEARNING["gamma"])
     fig1 = plots.velocities_levels_mcv(
         demo.t, seg["velocities"], ["v_x", "v_z", "omega_y"], seg["switches"], seg["mcv_t"],
-        seg["mcv"], seg["gamma"], seg["peaks_t"], dict(seg["arrivals"]),
+        seg["mcv"], seg["gamma"], seg["peaks_t"], seg["arrivals"],
         opts.out / "fig_2_5_6_9_velocities_mcv.png")
     model = SubgoalModel.load_json(model_path)
     opbs = learn_subgoals(demo, method="opbs", min_size=LEARNING["min_size"], seed=0)
@@ -160,12 +161,14 @@ def learning_section(opts: Options, demo: Demonstration, model_path: pathlib.Pat
              "MCV peaks (prominence >= "
              f"{PEAK_PROMINENCE} of the highest): "
              + ", ".join(f"{t:.2f} s" for t in seg["peaks_t"]) + ".", "",
-             f"| segmentation | marks | within {MARK_TOL_S} s of an arrival | arrivals "
-             f"marked (of {len(seg['arrivals'])}) |", "|---|---|---|---|"]
+             f"| segmentation | marks | marks per leg | within {MARK_TOL_S} s of an arrival "
+             f"| arrivals marked (of {len(seg['arrivals'])}) |", "|---|---|---|---|---|"]
     counts = {"MCV peaks": len(seg["peaks_t"]),
               **{k: len(v) for k, v in seg["switches"].items()}}
+    legs = len(seg["arrivals"]) - 1
     for name, (frac, marked) in seg["scores"].items():
-        lines.append(f"| {name} | {counts[name]} | {fmt(100 * frac, 0)} % | {marked} |")
+        lines.append(f"| {name} | {counts[name]} | {fmt(counts[name] / legs, 1)} | "
+                     f"{fmt(100 * frac, 0)} % | {marked} |")
     lines += ["", f"Learned subgoals (MCV, {json.dumps(LEARNING)}), in temporal order:", "",
               "```", errors.round(3).to_string(index=False), "```", "",
               f"OPbS on the same velocities extracts {len(opbs.meta['extracted_index'])} of "
@@ -201,7 +204,7 @@ def per_operator(rows: pd.DataFrame) -> pd.DataFrame:
 
 def quadrotor(opts: Options) -> pathlib.Path:
     """Novice pilots unassisted vs with BSC on the diamond (lap time, error, crashes)."""
-    opts = defaults(opts, 12, 3)
+    opts = defaults(opts, 20, 3)
     demo, model_path = handheld_model(opts)
     config = BSCConfig(whole_turns=WHOLE_TURNS)
     specs = []
@@ -243,8 +246,8 @@ def quadrotor(opts: Options) -> pathlib.Path:
              "diamond (a flip from 2 to 3, an inverted flip from 3 to 4) unassisted and with "
              "BSC over the subgoals learned from a hand-held demonstration; an episode ends "
              f"after them, on a crash, or at {40 * opts.n_cycles} s. Lap times count "
-             "laps flown; the waypoint error is the closest approach inside the 0.2 m "
-             "capture radius, averaged over a run.", "",
+             "laps flown; the waypoint error is the closest approach to each waypoint passed "
+             "(within 0.2 m) or missed, averaged over a run.", "",
              "| condition | n | lap time [s] (95 % CI) | waypoint error [m] (95 % CI) | "
              "laps flown (95 % CI) | flips | crashed |", "|---|---|---|---|---|---|---|"]
     for _, r in table.iterrows():

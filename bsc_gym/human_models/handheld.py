@@ -32,7 +32,8 @@ class HandheldTraits:
         turn_s: time to change direction at a waypoint [s].
         dof_offset_s: standard deviation of each DOF's turning time about the arrival [s].
         dwell_s: mean rest before the first leg and after the last [s].
-        tremor: amplitude of the tremor per DOF [normalized].
+        tremor: amplitude of the tremor per DOF [normalized] (0.0007: about 1 mm in x
+            and z, 0.25 deg in pitch).
         tremor_hz: tremor frequency [Hz].
         sensor_sd: white measurement noise per DOF [normalized].
         rate_hz: recording rate [Hz].
@@ -43,7 +44,7 @@ class HandheldTraits:
     turn_s: float = 0.3
     dof_offset_s: float = 0.06
     dwell_s: float = 1.0
-    tremor: float = 0.002
+    tremor: float = 0.0007
     tremor_hz: float = 9.0
     sensor_sd: float = 0.0005
     rate_hz: float = 100.0
@@ -89,7 +90,7 @@ def handheld_demonstration(plan: Plan, *, laps: int = 1, seed: int | None = None
     for k, t_arr in zip(order[1:], arrivals[1:], strict=True):
         events[min(int(np.searchsorted(times, t_arr)), times.size - 1)] = \
             f"waypoint:{plan.names[k]}"
-    phase0 = rng.uniform(0.0, 2 * np.pi, m)
+    phase0 = np.asarray(rng.uniform(0.0, 2 * np.pi, m))
     q += tr.tremor * np.sin(2 * np.pi * tr.tremor_hz * times[:, None] + phase0[None])
     q += rng.normal(0.0, tr.sensor_sd, q.shape)
     return Demonstration(t=times, q=q, u=None, events=tuple(events))
