@@ -36,6 +36,19 @@ def test_main_job_table_is_what_the_main_job_writes(tmp_path):
     assert table("seed-6.3-paired") in report
 
 
+@pytest.mark.slow
+def test_quadrotor_tables_are_what_its_benchmark_writes(tmp_path):
+    """The README's quadrotor tables are exactly those of ``bsc-gym bench quadrotor``."""
+    from bsc_gym.cli import main
+
+    assert main(["bench", "quadrotor", "--out", str(tmp_path), "--quiet"]) == 0
+    report = (tmp_path / "report.md").read_text()
+    assert table("quadrotor-table") in report
+    assert table("quadrotor-paired") in report
+    for phrase in ("18.2 |", "149.4 |", "p = 0.25"):
+        assert phrase in report
+
+
 def test_commands_are_single_lines_with_installs():
     main, tests = block("main-command").strip(), block("test-command").strip()
     assert "\n" not in main and "\n" not in tests

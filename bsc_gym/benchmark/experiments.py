@@ -199,7 +199,8 @@ def provenance(opts: Options, model_path: pathlib.Path, extra: dict[str, Any] | 
         "(calibration seeds are below 10,000 and never used here)",
         f"- learned model: {model.n_subgoals} subgoals from {demonstration} "
         f"(`{model_path.name}`), learning {json.dumps(learning or LEARNING)}",
-        f"- assistance parameters (a priori BSCConfig defaults): `{json.dumps(cfg)}`",
+        f"- assistance parameters (chosen a priori, never tuned on evaluation runs): "
+        f"`{json.dumps(cfg)}`",
         f"- counterbalanced order: {opts.counterbalance}; practice effect: "
         f"{opts.practice_cycles if opts.practice_cycles else 'off'}",
     ]
