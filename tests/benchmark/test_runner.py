@@ -108,3 +108,22 @@ def test_run_spec_validation():
     with pytest.raises(ValueError, match="condition"):
         RunSpec(experiment="x", condition="auto", operator=OperatorSpec(), seed=0, cycles=1)
     assert socket.gethostbyname("localhost").startswith("127.")
+
+
+def test_quadrotor_runs_use_pilots_and_report_flight_metrics():
+    from bsc_gym.benchmark.protocol import task_config
+    from bsc_gym.envs.quadrotor import QuadTaskConfig
+
+    op = OperatorSpec(population_seed=101, index=1, task="quadrotor")
+    pilot = op.build(0.01)
+    assert pilot.layout.flick_axis == 2 and pilot.operator_id == "novice-s101-01"
+    spec = RunSpec(experiment="t", condition="manual", operator=op, seed=5001, cycles=1,
+                   env_id="bsc/QuadrotorAcrobatics-v0", task=(("capture_radius_m", 0.25),))
+    rows = execute(spec)
+    assert pd.isna(rows["cycle_kg"]).all() and pd.isna(rows["truck_load_kg"]).all()
+    for col in ("crashes", "flips_completed", "waypoint_error_m"):
+        assert col in rows
+    assert rows["flips_completed"].iloc[0] >= 1
+    assert isinstance(task_config(spec.env_id, {"capture_radius_m": 0.25}), QuadTaskConfig)
+    with pytest.raises(ValueError, match="takes no task options"):
+        task_config("bsc/Unknown-v0", {"a": 1})

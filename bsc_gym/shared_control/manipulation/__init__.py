@@ -1,0 +1,53 @@
+"""Manipulator shared control (dissertation ch. 7, SPEC §5): numpy only, no gymnasium."""
+
+from .geometry import UR5_R0, UR5Lengths, ur5_chain, ur5_table
+from .isna import (
+    ISNAConfig,
+    ISNAController,
+    damped_pinv,
+    navigator_velocity,
+    orientation_error,
+    stick_rotation,
+)
+from .limits import scale_joint_velocities
+from .poe import (
+    ScrewChain,
+    adjoint,
+    exp_se3,
+    exp_so3,
+    hat,
+    hat6,
+    inverse,
+    log_se3,
+    log_so3,
+    screw_axis,
+    vee,
+)
+from .teleop import GamepadScales, gamepad_twist
+
+__all__ = [
+    "UR5_R0",
+    "GamepadScales",
+    "ISNAConfig",
+    "ISNAController",
+    "ScrewChain",
+    "UR5Lengths",
+    "adjoint",
+    "damped_pinv",
+    "exp_se3",
+    "exp_so3",
+    "gamepad_twist",
+    "hat",
+    "hat6",
+    "inverse",
+    "log_se3",
+    "log_so3",
+    "navigator_velocity",
+    "orientation_error",
+    "scale_joint_velocities",
+    "screw_axis",
+    "stick_rotation",
+    "ur5_chain",
+    "ur5_table",
+    "vee",
+]
