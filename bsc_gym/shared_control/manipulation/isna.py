@@ -54,7 +54,7 @@ def damped_pinv(J: ArrayLike, damping: float) -> FloatArray:
     """``J^T (J J^T + lambda^2 I)^-1``: the pseudo-inverse, damped by ``lambda`` [m or rad]."""
     m = as_array("J", J, ndim=2)
     if damping == 0.0:
-        return np.linalg.pinv(m)
+        return np.asarray(np.linalg.pinv(m), dtype=np.float64)
     return m.T @ np.linalg.inv(m @ m.T + damping**2 * np.eye(m.shape[0]))
 
 

@@ -17,6 +17,6 @@ def scale_joint_velocities(qdot: ArrayLike, qdot_max: ArrayLike | float) -> Floa
     q = as_array("qdot", qdot, ndim=1)
     lim = np.broadcast_to(np.asarray(qdot_max, dtype=np.float64), q.shape)
     if np.any(~np.isfinite(lim)) or np.any(lim <= 0.0):
-        raise ValueError(f"qdot_max: expected positive finite limits, got {qdot_max}")
+        raise ValueError(f"qdot_max: expected positive finite limits, got {qdot_max!r}")
     ratio = float(np.max(np.abs(q) / lim))
     return q / ratio if ratio >= 1.0 else q.copy()
