@@ -178,3 +178,20 @@ class ScrewChain:
             J[:, i] = adjoint(T) @ self.B[:, i]
             T = T @ exp_se3(-self.B[:, i] * joints[i])
         return J
+
+    def ik(self, T_d: ArrayLike, q0: ArrayLike, *, tol_rad: float = 1e-9,
+           tol_m: float = 1e-9, iterations: int = 100) -> tuple[FloatArray, bool]:
+        """Newton-Raphson inverse kinematics in the body frame from ``q0``.
+
+        Iterates ``q += J_b^+ log(T(q)^-1 T_d)`` (Modern Robotics, §6.2). Returns
+        ``(q, converged)``.
+        """
+        target = as_array("T_d", T_d, shape=(4, 4))
+        q = self._q(q0).copy()
+        for _ in range(iterations):
+            V = log_se3(inverse(self.fk(q)) @ target)
+            if np.linalg.norm(V[:3]) < tol_rad and np.linalg.norm(V[3:]) < tol_m:
+                return q, True
+            q = q + np.linalg.pinv(self.jacobian(q)) @ V
+        V = log_se3(inverse(self.fk(q)) @ target)
+        return q, bool(np.linalg.norm(V[:3]) < tol_rad and np.linalg.norm(V[3:]) < tol_m)

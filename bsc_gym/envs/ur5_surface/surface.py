@@ -1,0 +1,95 @@
+"""The unknown curved surface: a horizontal cylinder patch, drawn per episode.
+
+Surface coordinates ``(u, s)``: ``u`` along the cylinder's axis [m], ``s`` the arc
+length from the top line, positive toward ``up x axis`` [m]. The controller never reads
+this; the task (metrics) and the human models do.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...shared_control._checks import FloatArray, check_real
+
+
+@dataclass(frozen=True)
+class SurfaceConfig:
+    """Ranges the surface is drawn from (uniform, per episode; units in the names).
+
+    Attributes:
+        radius_m: cylinder radius range.
+        yaw_rad: rotation of the axis about vertical, from the X_s direction.
+        top_m: ``(x, y, z)`` of the top line's midpoint, nominal.
+        jitter_m: uniform jitter of that midpoint per axis.
+    """
+
+    radius_m: tuple[float, float] = (0.2, 0.4)
+    yaw_rad: tuple[float, float] = (-0.25, 0.25)
+    top_m: tuple[float, float, float] = (-0.55, 0.0, -0.15)
+    jitter_m: float = 0.02
+
+    def __post_init__(self) -> None:
+        lo, hi = self.radius_m
+        check_real("radius_m[0]", lo, low=0.05, high=2.0)
+        check_real("radius_m[1]", hi, low=lo, high=2.0)
+        check_real("yaw_rad[0]", self.yaw_rad[0], low=-math.pi / 2, high=math.pi / 2)
+        check_real("yaw_rad[1]", self.yaw_rad[1], low=self.yaw_rad[0], high=math.pi / 2)
+        check_real("jitter_m", self.jitter_m, low=0.0, high=0.2)
+
+
+@dataclass(frozen=True)
+class CylinderPatch:
+    """A horizontal cylinder: ``top`` is a point of its top line, ``axis`` its direction.
+
+    Attributes:
+        top: ``(3,)`` point of the top line (the surface's highest line) [m].
+        axis: ``(3,)`` unit, horizontal.
+        radius: [m].
+    """
+
+    top: FloatArray
+    axis: FloatArray
+    radius: float
+
+    @classmethod
+    def sample(cls, rng: np.random.Generator, config: SurfaceConfig) -> CylinderPatch:
+        """Draw a surface from ``config``'s ranges."""
+        yaw = float(rng.uniform(*config.yaw_rad))
+        top = np.asarray(config.top_m, dtype=np.float64) + rng.uniform(-1, 1, 3) * config.jitter_m
+        return cls(top=top, axis=np.array([math.cos(yaw), math.sin(yaw), 0.0]),
+                   radius=float(rng.uniform(*config.radius_m)))
+
+    @property
+    def center(self) -> FloatArray:
+        """A point of the axis (below ``top``)."""
+        return self.top - np.array([0.0, 0.0, self.radius])
+
+    @property
+    def side(self) -> FloatArray:
+        """Unit ``up x axis``: the direction of increasing ``s`` at the top."""
+        return np.cross(self.axis, [0.0, 0.0, 1.0]) * -1.0
+
+    @property
+    def yaw(self) -> float:
+        """Axis direction about vertical [rad]."""
+        return math.atan2(float(self.axis[1]), float(self.axis[0]))
+
+    def normal(self, u: float, s: float) -> FloatArray:
+        """Outward unit normal at ``(u, s)``."""
+        phi = s / self.radius
+        return math.cos(phi) * np.array([0.0, 0.0, 1.0]) + math.sin(phi) * self.side
+
+    def point(self, u: float, s: float) -> FloatArray:
+        """The surface point at ``(u, s)``."""
+        return self.center + u * self.axis + self.radius * self.normal(u, s)
+
+    def coords(self, p: FloatArray) -> tuple[float, float, float]:
+        """``(u, s, h)`` of a point: surface coordinates and height above the surface."""
+        d = np.asarray(p, dtype=np.float64) - self.center
+        u = float(d @ self.axis)
+        radial = d - u * self.axis
+        phi = math.atan2(float(radial @ self.side), float(radial[2]))
+        return u, self.radius * phi, float(np.linalg.norm(radial)) - self.radius

@@ -1,0 +1,164 @@
+"""The simulated UR5 with its wrist force sensor and marker, over an unknown surface."""
+
+from __future__ import annotations
+
+import math
+import pathlib
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from ...shared_control._checks import FloatArray, check_real
+from ...shared_control.manipulation import ur5_chain
+from ..core import DofSet, DofSpec, State
+from ..rendering import RendersOffscreen
+from .surface import CylinderPatch, SurfaceConfig
+
+ASSET = pathlib.Path(__file__).parent / "assets" / "ur5_surface.xml"
+JOINTS = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
+#: Joint limits that normalize ``q`` [rad] (UR5: +-360 deg, the elbow +-180 deg here).
+JOINT_LIMITS = ((-2 * math.pi, 2 * math.pi),) * 2 + ((-math.pi, math.pi),) + \
+    ((-2 * math.pi, 2 * math.pi),) * 3
+#: Joint speed limit [rad/s] (UR5 CB-series: 180 deg/s on every joint).
+MAX_SPEED = math.pi
+#: The marker tip's distance from the flange along Z_b, spring relaxed [m].
+TOOL_M = 0.124
+#: Mass hanging on the force sensor (sensor, holder, tip) [kg]; its weight is removed.
+PAYLOAD_KG = 0.47
+#: IK seed: elbow up, tool down, above the work area.
+SEED_Q = (-0.2, -0.93, 2.0, -2.64, -1.57, 1.37)
+
+
+@dataclass(frozen=True)
+class UR5Config:
+    """Parameters of the simulated UR5 world (units in the names).
+
+    Attributes:
+        control_hz: control rate (the real UR5 takes speedJ at 125 Hz).
+        surface: the ranges the surface is drawn from.
+        force_noise_n: white noise on each measured force component (an ATI Axia80-class
+            sensor resolves ~0.05 N).
+        hover_m: the tool tip starts this far above the surface, along its normal.
+    """
+
+    control_hz: float = 125.0
+    surface: SurfaceConfig = field(default_factory=SurfaceConfig)
+    force_noise_n: float = 0.05
+    hover_m: float = 0.015
+
+    def __post_init__(self) -> None:
+        check_real("control_hz", self.control_hz, low=10.0, high=500.0)
+        check_real("force_noise_n", self.force_noise_n, low=0.0, high=5.0)
+        check_real("hover_m", self.hover_m, low=0.0, high=0.2)
+
+
+def tool_pose(surface: CylinderPatch, u: float, s: float, hover_m: float) -> FloatArray:
+    """The tip pose normal to ``surface`` at ``(u, s)``: Z_b into it, X_b along its axis."""
+    n = surface.normal(u, s)
+    z = -n
+    x = surface.axis - (surface.axis @ z) * z
+    x /= np.linalg.norm(x)
+    T = np.eye(4)
+    T[:3, :3] = np.column_stack([x, np.cross(z, x), z])
+    T[:3, 3] = surface.point(u, s) + hover_m * n
+    return T
+
+
+class UR5SurfaceWorld(RendersOffscreen):
+    """UR5 + wrist force sensor + spring-loaded marker over a cylinder patch (World contract).
+
+    ``sensors`` of a state: ``force`` / ``torque`` (3,) measured at the flange in {b},
+    payload weight removed, with noise (``force[2]`` > 0: pushing on the surface);
+    ``tip`` (3,) and ``R`` (3, 3) the tool pose in {s} (the robot's own FK of the measured
+    joints); ``in_contact``; ``tip_compression_m``. The surface (``self.surface``) is
+    the task's; a controller must not read it.
+    """
+
+    def __init__(self, config: UR5Config | None = None) -> None:
+        self.config = cfg = config if config is not None else UR5Config()
+        self.model = model = mujoco.MjModel.from_xml_path(str(ASSET))
+        self.data = mujoco.MjData(model)
+        self.frame_skip = max(1, int(round(1.0 / (cfg.control_hz * model.opt.timestep))))
+        self.dt = self.frame_skip * model.opt.timestep
+        self.dofs = DofSet([DofSpec(n, lo, hi, MAX_SPEED)
+                            for n, (lo, hi) in zip(JOINTS, JOINT_LIMITS, strict=True)])
+        self.chain = ur5_chain(TOOL_M)
+        self._qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in JOINTS])
+        self._vadr = np.array([model.jnt_dofadr[model.joint(j).id] for j in JOINTS])
+        self._spring = int(model.jnt_qposadr[model.joint("tip_spring").id])
+        self._surface_geom = model.geom("surface").id
+        # the compiler marks the geom as sharing its body's inertial frame and would then
+        # ignore the per-episode geom_quat: clear the flag
+        model.geom_sameframe[self._surface_geom] = 0
+        self._tip_geom = model.geom("tip").id
+        self._workpiece = model.body("workpiece").id
+        self._force_adr = int(model.sensor_adr[model.sensor("ft_force").id])
+        self._torque_adr = int(model.sensor_adr[model.sensor("ft_torque").id])
+        self._flange = model.site("flange").id
+        self._rng = np.random.default_rng(0)
+        self.surface = CylinderPatch(np.zeros(3), np.array([1.0, 0.0, 0.0]), 0.3)
+
+    def _place_surface(self, surface: CylinderPatch) -> None:
+        m = self.model
+        half = float(m.geom_size[self._surface_geom][1])
+        m.geom_size[self._surface_geom][0] = surface.radius
+        m.geom_rbound[self._surface_geom] = math.hypot(surface.radius, half)
+        m.body_pos[self._workpiece] = surface.center
+        yaw = surface.yaw  # the cylinder's z axis onto the surface axis: Rz(yaw) Ry(pi/2)
+        qz = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+        qy = np.array([math.cos(math.pi / 4), 0.0, math.sin(math.pi / 4), 0.0])
+        out = np.zeros(4)
+        mujoco.mju_mulQuat(out, qz, qy)
+        m.geom_quat[self._surface_geom] = out
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> State:
+        """Draw the surface, put the tip above ``options["start"] = (u, s)`` (default 0, 0)."""
+        opts = options or {}
+        self._rng = rng = np.random.default_rng(seed)
+        self.surface = CylinderPatch.sample(rng, self.config.surface)
+        self._place_surface(self.surface)
+        u, s = opts.get("start", (0.0, 0.0))
+        target = tool_pose(self.surface, float(u), float(s), self.config.hover_m)
+        q, ok = self.chain.ik(target, np.asarray(SEED_Q), tol_rad=1e-10, tol_m=1e-10)
+        if not ok:
+            raise RuntimeError(f"IK failed for the start pose {target[:3, 3]} (surface "
+                               f"{self.surface})")
+        q = (q + math.pi) % (2 * math.pi) - math.pi
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        d.qpos[self._qadr] = q
+        d.act[:] = q  # the servos' set-points
+        mujoco.mj_forward(m, d)
+        return self._state(np.zeros(6))
+
+    def apply(self, command: FloatArray) -> State:
+        """Joint velocities ``command`` in [-1, 1] of their limits, for one control period."""
+        self.data.ctrl[:] = MAX_SPEED * np.asarray(command, dtype=np.float64)
+        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
+        return self._state(np.asarray(command, dtype=np.float64))
+
+    def _state(self, command: FloatArray) -> State:
+        d = self.data
+        q = d.qpos[self._qadr].copy()
+        T = self.chain.fk(q)
+        R = T[:3, :3]
+        g_b = R.T @ np.array([0.0, 0.0, -9.81])
+        raw_f = d.sensordata[self._force_adr:self._force_adr + 3]
+        force = raw_f + PAYLOAD_KG * g_b  # parent-on-child force, weight removed
+        force = force + self._rng.normal(0.0, self.config.force_noise_n, 3)
+        torque = d.sensordata[self._torque_adr:self._torque_adr + 3].copy()
+        pairs = d.contact.geom[: d.ncon]
+        touching = bool(np.any((pairs == self._tip_geom).any(axis=1)
+                               & (pairs == self._surface_geom).any(axis=1))) if d.ncon else False
+        return State(t=float(d.time), q=q, qd=d.qvel[self._vadr].copy(), command=command,
+                     sensors={"force": force, "torque": torque, "tip": T[:3, 3].copy(),
+                              "R": R.copy(), "in_contact": touching,
+                              "tip_compression_m": -float(d.qpos[self._spring]),
+                              "tip_true": d.site("tip").xpos.copy()})
+
+    def render(self, width: int, height: int, camera: str = "side") -> np.ndarray:
+        """RGB frame of the scene."""
+        renderer, _ = self.offscreen(width, height)
+        return renderer.render(self.data, camera)
