@@ -70,6 +70,12 @@ ENV_TABLE: tuple[EnvEntry, ...] = (
         max_episode_steps=12_000,
         description="planar quadrotor flies a diamond with a flip and an inverted flip",
     ),
+    EnvEntry(
+        "bsc/UR5SurfaceTracking-v0",
+        "bsc_gym.envs.ur5_surface.ur5_surface_v0:UR5SurfaceTrackingEnv",
+        max_episode_steps=7_500,
+        description="UR5 with a wrist F/T sensor draws an L on an unknown curved surface",
+    ),
 )
 
 

@@ -81,7 +81,7 @@ class ISNAConfig:
     i_force_m_per_s2_n: float = 0.01
     force_n: float = 10.0
     speed_m_s: float = 0.05
-    integral_limit: tuple[float, float] = (0.5, 5.0)
+    integral_limit: tuple[float, float] = (0.5, 1.0)
     damping: float = 0.01
     max_joint_speed_rad_s: tuple[float, ...] = (math.pi,) * 6
 

@@ -1,0 +1,210 @@
+"""Drawing an L inside a taped region on the unknown surface: events, metrics, the plan."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ...shared_control._checks import FloatArray, check_real
+from ..core import DofSet, Plan, State
+from .surface import CylinderPatch
+
+OBS_DIM = 21
+OBS_BOUND = 3.0
+
+
+@dataclass(frozen=True)
+class SurfaceTaskConfig:
+    """The L and its region (surface coordinates, units in the names).
+
+    Attributes:
+        corners_m: ``((u, s), ...)`` of the L's start, corner and end: first along the
+            cylinder's axis (flat), then around it (curved).
+        region_half_width_m: the taped region: a band this wide either side of the L.
+        force_n: the reference force ``F_d``.
+        band_n: the tolerance band ``F_d +- band`` (the dissertation reports +-1 N).
+        draw_threshold_n: the marker draws above this force.
+        reach_m: a corner counts as reached within this distance.
+    """
+
+    corners_m: tuple[tuple[float, float], ...] = ((-0.06, -0.06), (0.06, -0.06), (0.06, 0.06))
+    region_half_width_m: float = 0.015
+    force_n: float = 10.0
+    band_n: float = 1.0
+    draw_threshold_n: float = 1.0
+    reach_m: float = 0.01
+
+    def __post_init__(self) -> None:
+        if len(self.corners_m) != 3:
+            raise ValueError(f"corners_m: expected start, corner and end, got {self.corners_m}")
+        check_real("region_half_width_m", self.region_half_width_m, low=0.0, low_open=True)
+        check_real("force_n", self.force_n, low=0.0, low_open=True, high=100.0)
+        check_real("band_n", self.band_n, low=0.0, low_open=True)
+        check_real("draw_threshold_n", self.draw_threshold_n, low=0.0)
+        check_real("reach_m", self.reach_m, low=0.0, low_open=True)
+
+
+def distance_to_polyline(p: FloatArray, corners: FloatArray) -> tuple[float, float]:
+    """``(distance, arc position)`` of the 2-D point ``p`` from/along the polyline."""
+    best, along, walked = math.inf, 0.0, 0.0
+    for a, b in zip(corners[:-1], corners[1:], strict=True):
+        ab = b - a
+        length = float(np.linalg.norm(ab))
+        t = min(max(float((p - a) @ ab) / (length * length), 0.0), 1.0)
+        d = float(np.linalg.norm(p - (a + t * ab)))
+        if d < best:
+            best, along = d, walked + t * length
+        walked += length
+    return best, along
+
+
+@dataclass(frozen=True)
+class SurfacePlan(Plan):
+    """The plan of the L (for human models): the surface and the corners on it.
+
+    Attributes:
+        surface: the cylinder patch.
+        corners_uv: ``(3, 2)`` surface coordinates of start, corner, end [m].
+        region_half_width_m: half-width of the taped band [m].
+    """
+
+    surface: CylinderPatch = field(default=None)  # type: ignore[assignment]
+    corners_uv: FloatArray = field(default_factory=lambda: np.zeros((3, 2)))
+    region_half_width_m: float = 0.015
+
+
+@dataclass
+class SurfaceMetrics:
+    """Running totals of an episode."""
+
+    steps_in_contact: int = 0
+    force_sq_error: float = 0.0
+    steps_within_band: int = 0
+    steps_after_touch: int = 0
+    deviation_sum_m: float = 0.0
+    trace_points: int = 0
+    outside_region_s: float = 0.0
+    normal_error_sum_deg: float = 0.0
+    completion_time_s: float = math.nan
+    progress_m: float = 0.0
+    clipped_actions: int = 0
+
+    def as_dict(self) -> dict[str, Any]:
+        """Copy for ``info["metrics"]``; ``None`` where not yet defined (no contact yet)."""
+        n, k = self.steps_after_touch, self.trace_points
+        done = math.isfinite(self.completion_time_s)
+        return {"force_rms_error_n": math.sqrt(self.force_sq_error / n) if n else None,
+                "within_band_fraction": self.steps_within_band / n if n else None,
+                "path_deviation_m": self.deviation_sum_m / k if k else None,
+                "outside_region_s": self.outside_region_s,
+                "normal_error_deg": self.normal_error_sum_deg / k if k else None,
+                "completion_time_s": self.completion_time_s if done else None,
+                "progress_m": self.progress_m, "trace_points": k,
+                "completed_cycles": int(done),
+                "cycle_times_s": [self.completion_time_s] if done else [],
+                "clipped_actions": self.clipped_actions}
+
+
+class SurfaceTask:
+    """Events, reward and metrics of drawing the L.
+
+    Args:
+        dofs: the world's joint normalization.
+        config: the L, its region and the force band.
+    """
+
+    def __init__(self, dofs: DofSet, config: SurfaceTaskConfig | None = None) -> None:
+        self.dofs = dofs
+        self.config = config if config is not None else SurfaceTaskConfig()
+        self.corners = np.asarray(self.config.corners_m, dtype=np.float64)
+        self.length = float(np.sum(np.linalg.norm(np.diff(self.corners, axis=0), axis=1)))
+        self.reset_episode(CylinderPatch(np.zeros(3), np.array([1.0, 0.0, 0.0]), 0.3), 0.0)
+
+    def reset_episode(self, surface: CylinderPatch, t0: float) -> None:
+        """Clear the metrics for a new surface."""
+        self.surface = surface
+        self.metrics = SurfaceMetrics()
+        self.trace: list[tuple[float, float]] = []
+        self.touched = False
+        self.corner_reached = False
+        self.done = False
+        self._outside = False
+        self._drawing = False
+        self._t0 = t0
+
+    def observation(self, state: State) -> FloatArray:
+        """``q, qd`` normalized, force / 20 N, tip position, tool axis (21 values, clipped)."""
+        s = state.sensors
+        obs = np.concatenate([self.dofs.normalize(state.q), self.dofs.normalize_rate(state.qd),
+                              s["force"] / 20.0, s["tip"], s["R"][:, 2]])
+        return np.clip(obs, -OBS_BOUND, OBS_BOUND).astype(np.float32)
+
+    def update(self, state: State, dt: float) -> tuple[float, dict[str, float], list[str]]:
+        """Advance events and metrics; ``(reward, terms, events)``."""
+        cfg, met = self.config, self.metrics
+        events: list[str] = []
+        force = float(state.sensors["force"][2])
+        u, s, _ = self.surface.coords(state.sensors["tip"])
+        uv = np.array([u, s])
+        drawing = bool(state.sensors["in_contact"]) and force > cfg.draw_threshold_n
+        if drawing and not self.touched:
+            self.touched = True
+            events.append("contact")
+        if self._drawing and not drawing and not self.done:
+            events.append("lost_contact")
+        self._drawing = drawing
+        progress = 0.0
+        band = 0.0
+        if self.touched and not self.done:
+            met.steps_after_touch += 1
+            err = force - cfg.force_n
+            met.force_sq_error += err * err
+            if abs(err) <= cfg.band_n:
+                met.steps_within_band += 1
+                band = 1.0
+        if drawing and not self.done:
+            dist, along = distance_to_polyline(uv, self.corners)
+            self.trace.append((u, s))
+            met.trace_points += 1
+            met.deviation_sum_m += dist
+            n_in = -self.surface.normal(u, s)
+            cos = float(np.clip(state.sensors["R"][:, 2] @ n_in, -1.0, 1.0))
+            met.normal_error_sum_deg += math.degrees(math.acos(cos))
+            outside = dist > cfg.region_half_width_m
+            if outside:
+                met.outside_region_s += dt
+                if not self._outside:
+                    events.append("left_region")
+            self._outside = outside
+            if along > met.progress_m and not outside:
+                progress = along - met.progress_m
+                met.progress_m = along
+            if not self.corner_reached and np.linalg.norm(uv - self.corners[1]) <= cfg.reach_m:
+                self.corner_reached = True
+                events.append("corner")
+            if self.corner_reached and np.linalg.norm(uv - self.corners[2]) <= cfg.reach_m:
+                self.done = True
+                met.completion_time_s = state.t - self._t0
+                events += ["path_complete", "cycle_complete"]
+        terms = {"reward_progress": 10.0 * progress, "reward_force_band": 0.01 * band,
+                 "reward_outside": -0.01 if self._outside and drawing else 0.0}
+        return float(sum(terms.values())), terms, events
+
+    def plan(self, chain: Any, seed_q: FloatArray, hover_m: float) -> SurfacePlan:
+        """Start, corner and end as tool poses normal to the surface (human models only)."""
+        from .world_mujoco import tool_pose
+
+        qs, points = [], []
+        q = np.asarray(seed_q, dtype=np.float64)
+        for u, s in self.corners:
+            q, _ = chain.ik(tool_pose(self.surface, u, s, 0.0), q)
+            qs.append(q)
+            points.append(self.surface.point(u, s))
+        q_arr = np.array(qs)
+        return SurfacePlan(("start", "corner", "end"), q_arr, self.dofs.normalize(q_arr),
+                           np.array(points), surface=self.surface,
+                           corners_uv=self.corners.copy(),
+                           region_half_width_m=self.config.region_half_width_m)

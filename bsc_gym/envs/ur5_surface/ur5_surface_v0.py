@@ -1,0 +1,110 @@
+"""``bsc/UR5SurfaceTracking-v0``: draw an L on an unknown curved surface at 10 N."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from ..core import State, TaskEnv
+from .task import OBS_BOUND, OBS_DIM, SurfacePlan, SurfaceTask, SurfaceTaskConfig
+from .world_mujoco import SEED_Q, UR5Config, UR5SurfaceWorld
+
+
+class UR5SurfaceTrackingEnv(TaskEnv):
+    """A UR5 with a wrist force sensor draws an L on a curved surface (dissertation §7.2.3.1).
+
+    ## Description
+    A UR5 (CB-series geometry, MuJoCo) carries a force/torque sensor and a marker with a
+    spring-loaded tip. The task: draw an L-shaped line (12 cm along the surface's axis,
+    then 12 cm around it) inside a taped band of +-1.5 cm on a horizontal cylinder patch
+    whose radius (0.2-0.4 m), heading (+-14 deg) and position (+-2 cm) are drawn per
+    episode and never given to the controller, holding the marker normal to the surface
+    and the contact force at 10 N.
+
+    ## Action Space
+    ``Box(-1, 1, (6,), float32)``: joint velocities as fractions of 180 deg/s (the real
+    arm's ``speedJ``). The joystick interfaces are wrappers:
+    :class:`bsc_gym.wrappers.HybridForceMotion` (ISNA) and
+    :class:`bsc_gym.wrappers.GameControllerInterface`.
+
+    ## Observation Space
+    ``Box(-3, 3, (21,), float32)``: joint angles and velocities normalized, the measured
+    force in {b} / 20 N, the tip position in {s} [m] and the tool axis Z_b in {s}.
+
+    ## Rewards
+    ``10 per metre of L drawn inside the band + 0.01 per step within F_d +- 1 N - 0.01
+    per step drawing outside the band`` (terms ``reward_progress``,
+    ``reward_force_band``, ``reward_outside``).
+
+    ## Starting State
+    The tip 1.5 cm above the L's start, normal to the surface.
+
+    ## Episode End
+    Terminates when the L is complete (start, corner, end reached while drawing);
+    truncated by the registry's ``max_episode_steps`` (7,500 steps = 60 s).
+
+    ## Info
+    ``q, qd, t, command, clipped, events`` (``contact``, ``corner``, ``path_complete`` =
+    ``cycle_complete``, ``left_region``, ``lost_contact``), ``force_z`` (measured contact
+    force along Z_b [N]), ``tip_uv`` (the tip in surface coordinates, for analysis) and
+    ``metrics`` (``force_rms_error_n`` and ``within_band_fraction`` from the first
+    contact, ``path_deviation_m``, ``outside_region_s``, ``normal_error_deg`` over the
+    drawn trace, ``completion_time_s``, ``progress_m``, ``trace_points``). The drawn
+    trace is ``env.unwrapped.task.trace``.
+
+    ## Shared control
+    A controller may use ``q``, the joint velocities, ``force`` and the robot's own FK of
+    ``q``; the surface (``env.unwrapped.world.surface``) and :meth:`plan` are for human
+    models and metrics only.
+
+    ## Arguments
+    ``render_mode``, ``width``, ``height``, ``camera`` (``"side"`` or ``"top"``),
+    ``config`` (:class:`UR5Config`), ``task`` (:class:`SurfaceTaskConfig`).
+
+    ## Version History
+    - v0: first version.
+    """
+
+    reset_options = ()
+
+    def __init__(self, render_mode: str | None = None, width: int = 480, height: int = 360,
+                 camera: str = "side", config: UR5Config | None = None,
+                 task: SurfaceTaskConfig | None = None) -> None:
+        self.world = UR5SurfaceWorld(config)
+        self._init_rendering(render_mode, width, height, camera)
+        self.task = SurfaceTask(self.world.dofs, task)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (6,), dtype=np.float32)
+        self.observation_space = gym.spaces.Box(-OBS_BOUND, OBS_BOUND, (OBS_DIM,),
+                                                dtype=np.float32)
+
+    def _world_options(self, options: dict[str, Any]) -> dict[str, Any]:
+        return {"start": tuple(self.task.corners[0])}
+
+    def _on_reset(self, state: State, options: dict[str, Any]) -> None:
+        self.task.reset_episode(self.world.surface, state.t)
+
+    def _on_step(self, state: State, clipped: int) -> tuple[float, dict[str, float],
+                                                             list[str], bool]:
+        reward, terms, events = self.task.update(state, self.dt)
+        self.task.metrics.clipped_actions += clipped
+        return reward, terms, events, self.task.done
+
+    def _observe(self, state: State) -> np.ndarray:
+        return self.task.observation(state)
+
+    def _metrics(self) -> dict[str, Any]:
+        return self.task.metrics.as_dict()
+
+    def _info(self, state: State, events: list[str], terms: dict[str, float],
+              clipped: int) -> dict[str, Any]:
+        info = super()._info(state, events, terms, clipped)
+        u, s, _ = self.world.surface.coords(state.sensors["tip"])
+        info["force_z"] = float(state.sensors["force"][2])
+        info["tip_uv"] = (u, s)
+        return info
+
+    def plan(self) -> SurfacePlan:
+        """Start, corner and end of the L on this episode's surface: human models only."""
+        return self.task.plan(self.world.chain, np.asarray(SEED_Q), 0.0)

@@ -1,0 +1,72 @@
+"""Shared glue of the manipulator interfaces: measured state in, joint velocities out."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from ..envs.core import check_action
+
+
+class JointVelocityInterface(gym.Wrapper):
+    """Base of the operator-device wrappers over a joint-velocity manipulator env.
+
+    The wrapped env's action is joint velocities in [-1, 1] of ``max_speed``; its world
+    exposes the robot's own kinematics (``world.chain``, a
+    :class:`~bsc_gym.shared_control.manipulation.ScrewChain`) and joint normalization
+    (``world.dofs``). The wrapper reads only the measured joint angles (``info["q"]``)
+    and the measured force (``info["force_z"]``), as the real interface would.
+
+    Args:
+        env: the manipulator env.
+        device: the device's action space (what the operator's hand produces).
+    """
+
+    def __init__(self, env: gym.Env, device: gym.spaces.Box) -> None:
+        super().__init__(env)
+        world = getattr(env.unwrapped, "world", None)
+        if world is None or not hasattr(world, "chain") or not hasattr(world, "dofs"):
+            raise ValueError(f"env: expected a manipulator env whose world has 'chain' and "
+                             f"'dofs', got {env.unwrapped!r}")
+        self.chain = world.chain
+        self.dofs = world.dofs
+        self.max_speed = np.asarray(world.dofs.max_rate, dtype=np.float64)
+        self.dt = float(env.unwrapped.dt)  # type: ignore[attr-defined]
+        self.action_space = device
+        self._q: np.ndarray | None = None
+        self._force = 0.0
+
+    def _read(self, info: dict[str, Any]) -> None:
+        if "q" not in info:
+            raise ValueError("env: info has no 'q' (the normalized configuration, DESIGN.md)")
+        self._q = self.dofs.denormalize(np.asarray(info["q"], dtype=np.float64))
+        self._force = float(info.get("force_z", 0.0))
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        """Reset the env and read the measured state."""
+        obs, info = self.env.reset(**kwargs)
+        self._read(info)
+        self._on_reset()
+        return obs, info
+
+    def _on_reset(self) -> None:
+        """Clear the interface's own state."""
+
+    def _joint_velocities(self, device: np.ndarray, q: np.ndarray
+                          ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Joint velocities [rad/s] for a device state at the measured ``q``."""
+        raise NotImplementedError
+
+    def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
+        """Turn the device state into joint velocities and step the env with them."""
+        if self._q is None:
+            raise RuntimeError(f"{type(self).__name__}: call reset() before step()")
+        device, _ = check_action(action, self.action_space)
+        qdot, diag = self._joint_velocities(device, self._q)
+        command = np.clip(qdot / self.max_speed, -1.0, 1.0)
+        obs, reward, terminated, truncated, info = self.env.step(command.astype(np.float32))
+        self._read(info)
+        info.update(device=device, **diag)
+        return obs, reward, terminated, truncated, info
