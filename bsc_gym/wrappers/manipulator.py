@@ -35,6 +35,7 @@ class JointVelocityInterface(gym.Wrapper):
         self.max_speed = np.asarray(world.dofs.max_rate, dtype=np.float64)
         self.dt = float(env.unwrapped.dt)  # type: ignore[attr-defined]
         self.action_space = device
+        self.device = device
         self._q: np.ndarray | None = None
         self._force = 0.0
 
@@ -63,7 +64,7 @@ class JointVelocityInterface(gym.Wrapper):
         """Turn the device state into joint velocities and step the env with them."""
         if self._q is None:
             raise RuntimeError(f"{type(self).__name__}: call reset() before step()")
-        device, _ = check_action(action, self.action_space)
+        device, _ = check_action(action, self.device)
         qdot, diag = self._joint_velocities(device, self._q)
         command = np.clip(qdot / self.max_speed, -1.0, 1.0)
         obs, reward, terminated, truncated, info = self.env.step(command.astype(np.float32))
