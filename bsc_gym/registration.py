@@ -76,6 +76,12 @@ ENV_TABLE: tuple[EnvEntry, ...] = (
         max_episode_steps=7_500,
         description="UR5 with a wrist F/T sensor draws an L on an unknown curved surface",
     ),
+    EnvEntry(
+        "bsc/UR5MaterialHandling-v0",
+        "bsc_gym.envs.ur5_surface.material_handling_v0:UR5MaterialHandlingEnv",
+        max_episode_steps=7_500,
+        description="UR5 moves a block into a cavity that only takes it turned by 90 deg",
+    ),
 )
 
 

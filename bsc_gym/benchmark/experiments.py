@@ -581,6 +581,13 @@ def quadrotor_learning(opts: Options) -> pathlib.Path:
     return run(opts)
 
 
+def ur5_surface(opts: Options) -> pathlib.Path:
+    """The ISNA joystick vs a game controller on the UR5 (see :mod:`.ur5`)."""
+    from .ur5 import ur5_surface as run
+
+    return run(opts)
+
+
 EXPERIMENTS: dict[str, Callable[[Options], pathlib.Path]] = {
     "seed-6.2": seed_6_2,
     "seed-6.3": seed_6_3,
@@ -589,6 +596,7 @@ EXPERIMENTS: dict[str, Callable[[Options], pathlib.Path]] = {
     "conflict": conflict,
     "quadrotor": quadrotor,
     "quadrotor-learning": quadrotor_learning,
+    "ur5-surface": ur5_surface,
 }
 
 

@@ -243,3 +243,69 @@ def plane_subgoals(q: np.ndarray, points: Mapping[str, np.ndarray], means: np.nd
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def force_traces(runs: Mapping[str, Mapping[str, Any]], path: pathlib.Path) -> pathlib.Path:
+    """Contact force over time with the F_d +- band lines, one panel per run (Fig. 7.7a)."""
+    plt = _plt()
+    fig, axes = plt.subplots(len(runs), 1, figsize=(7, 1.9 * len(runs)), sharex=True,
+                             constrained_layout=True)
+    axes = np.atleast_1d(axes)
+    for ax, (label, r) in zip(axes, runs.items(), strict=True):
+        ax.plot(r["t"], r["force"], lw=0.8, color="k")
+        for level, color in ((r["force_d"] + r["band"], "C3"), (r["force_d"] - r["band"], "C2")):
+            ax.axhline(level, color=color, ls="--", lw=0.8)
+        ax.set_ylim(-2, max(25.0, float(np.nanmax(r["force"])) + 1 if len(r["force"]) else 25))
+        ax.set_ylabel("F_z [N]")
+        ax.set_title(label, fontsize=9)
+    axes[-1].set_xlabel("time [s]")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def drawn_lines(runs: Mapping[str, Mapping[str, Any]], path: pathlib.Path) -> pathlib.Path:
+    """The drawn traces in surface coordinates over the L and its band (Fig. 7.7b)."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(runs), figsize=(3.2 * len(runs), 3.2),
+                             constrained_layout=True)
+    axes = np.atleast_1d(axes)
+    for ax, (label, r) in zip(axes, runs.items(), strict=True):
+        c = np.asarray(r["corners"])
+        ax.plot(c[:, 0], c[:, 1], color="0.6", lw=r["half_width"] * 2 * 1000, alpha=0.35,
+                solid_capstyle="butt")
+        ax.plot(c[:, 0], c[:, 1], "k:", lw=0.8)
+        tr = np.asarray(r["trace"])
+        if tr.size:
+            ax.plot(tr[:, 0], tr[:, 1], ".", ms=1.2, color="C0")
+        ax.set_aspect("equal")
+        ax.set_xlabel("u along the axis [m]")
+        ax.set_title(label, fontsize=9)
+    axes[0].set_ylabel("s around it [m]")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def attitude_tracking(run: Mapping[str, Any], path: pathlib.Path) -> pathlib.Path:
+    """Roll, pitch and yaw of the tool against the stick's reference (Fig. 7.11)."""
+    plt = _plt()
+
+    def zyx(R: np.ndarray) -> np.ndarray:
+        theta = -np.arcsin(np.clip(R[:, 2, 0], -1, 1))
+        return np.degrees(np.column_stack([np.arctan2(R[:, 2, 1], R[:, 2, 2]), theta,
+                                           np.arctan2(R[:, 1, 0], R[:, 0, 0])]))
+
+    down = np.diag([1.0, -1.0, -1.0])  # angles relative to the centred stick (tool down)
+    actual = zyx(np.einsum("kij,jl->kil", np.asarray(run["R"]), down.T))
+    ref = zyx(np.einsum("kij,jl->kil", np.asarray(run["R_d"]), down.T))
+    fig, axes = plt.subplots(3, 1, figsize=(7, 5), sharex=True, constrained_layout=True)
+    for k, name in enumerate(("roll", "pitch", "yaw")):
+        axes[k].plot(run["t"], ref[:, k], color="C3", lw=1.0, label="stick reference")
+        axes[k].plot(run["t"], actual[:, k], color="k", lw=0.8, label="end-effector")
+        axes[k].set_ylabel(f"{name} [deg]")
+    axes[0].legend(fontsize=8, loc="upper right")
+    axes[-1].set_xlabel("time [s]")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

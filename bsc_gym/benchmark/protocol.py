@@ -26,8 +26,10 @@ from ..human_models.recording import run_operator
 from ..shared_control import BSCConfig, SubgoalModel
 from ..wrappers import BlendedSharedControl
 
-#: Assistance conditions: how the operator's input reaches the env.
-CONDITIONS = ("manual", "bsc", "bsc_sa", "bsc_noca")
+#: Assistance conditions: how the operator's input reaches the env (``isna`` and
+#: ``gamepad``: the manipulator interfaces of §7.2, for the UR5 tasks).
+CONDITIONS = ("manual", "bsc", "bsc_sa", "bsc_noca", "isna", "gamepad")
+INTERFACE_CONDITIONS = ("isna", "gamepad")
 LB_PER_KG = 2.2046226218
 
 
@@ -41,8 +43,10 @@ class OperatorSpec:
         index: member index in the population.
         overrides: trait overrides, as ``(name, value)`` pairs.
         prior_cycles: cycles of practice already done (only with ``practice_cycles``).
-        task: which machine it operates (``"excavator"`` or ``"quadrotor"``: where it
-            reads the machine in the observation, and task-specific traits).
+        task: which machine it operates (``"excavator"``, ``"quadrotor"``: where it
+            reads the machine in the observation, and task-specific traits;
+            ``"ur5_surface"``: a surface-drawing operator, novices from
+            :func:`~bsc_gym.human_models.surface_operator.surface_novices`).
     """
 
     preset: str = "novice"
@@ -52,10 +56,19 @@ class OperatorSpec:
     prior_cycles: int = 0
     task: str = "excavator"
 
-    def build(self, dt: float) -> Any:
-        """The operator this spec names."""
+    def build(self, dt: float, interface: str | None = None) -> Any:
+        """The operator this spec names (``interface``: the device it holds, UR5 tasks)."""
         extra = dict(self.overrides)
         op: Any
+        if self.task == "ur5_surface":
+            from ..human_models.surface_operator import make_surface_operator, surface_novices
+
+            if interface is None:
+                raise ValueError("interface: a ur5_surface operator needs its device")
+            if self.population_seed is not None:
+                return surface_novices(self.index + 1, self.population_seed,
+                                       interface=interface, dt=dt)[self.index]
+            return make_surface_operator(self.preset, interface=interface, dt=dt, **extra)
         if self.population_seed is not None:
             op = novice_population(self.index + 1, self.population_seed, dt=dt,
                                    task=self.task, **extra)[self.index]
@@ -106,7 +119,7 @@ class RunSpec:
         if self.condition not in CONDITIONS:
             raise ValueError(f"condition: expected one of {list(CONDITIONS)}, "
                              f"got {self.condition!r}")
-        if self.condition != "manual" and self.model_path is None:
+        if self.condition not in ("manual", *INTERFACE_CONDITIONS) and self.model_path is None:
             raise ValueError(f"model_path: condition {self.condition!r} needs a learned model")
         if self.cycles < 1:
             raise ValueError(f"cycles: expected at least 1, got {self.cycles}")
@@ -141,6 +154,10 @@ def task_config(env_id: str, fields: dict[str, Any]) -> Any:
         from ..envs.quadrotor.task import QuadTaskConfig
 
         return QuadTaskConfig(**fields)
+    if env_id.startswith("bsc/UR5SurfaceTracking-"):
+        from ..envs.ur5_surface.task import SurfaceTaskConfig
+
+        return SurfaceTaskConfig(**fields)
     raise ValueError(f"task: env {env_id!r} takes no task options, got {sorted(fields)}")
 
 
@@ -154,6 +171,14 @@ def make_env(spec: RunSpec) -> gym.Env:
     env = gym.make(spec.env_id, **kwargs)
     if spec.condition == "manual":
         return env
+    if spec.condition == "isna":
+        from ..wrappers import HybridForceMotion
+
+        return HybridForceMotion(env)
+    if spec.condition == "gamepad":
+        from ..wrappers import GameControllerInterface
+
+        return GameControllerInterface(env)
     assert spec.model_path is not None
     model = SubgoalModel.load_json(spec.model_path)
     return BlendedSharedControl(env, model, config=spec.controller_config())
@@ -163,7 +188,8 @@ def execute(spec: RunSpec) -> pd.DataFrame:
     """Run one spec; return one row per completed cycle (one row with NaNs if none)."""
     env = make_env(spec)
     dt = float(env.unwrapped.dt)  # type: ignore[attr-defined]
-    operator = spec.operator.build(dt)
+    interface = spec.condition if spec.condition in INTERFACE_CONDITIONS else None
+    operator = spec.operator.build(dt, interface) if interface else spec.operator.build(dt)
     authority: list[float] = []
 
     def on_step(obs: Any, action: Any, info: dict[str, Any]) -> None:
@@ -210,6 +236,8 @@ def execute(spec: RunSpec) -> pd.DataFrame:
         "traits_json": json.dumps(operator.traits(), sort_keys=True, default=str),
         "spec_json": json.dumps(spec.to_dict(), sort_keys=True, default=str),
         "extras_json": json.dumps(extras),
+        "metrics_json": json.dumps({k: v for k, v in m.items()
+                                    if v is None or isinstance(v, (int, float, bool))}),
     }
     times = m["cycle_times_s"]
     masses = m.get("mass_per_cycle_kg", [math.nan] * len(times))

@@ -8,8 +8,9 @@ the stick at the attitude that puts the tool normal to the surface, steers with 
 8-way navigator and holds the trigger: the force loop is the machine's. With a gamepad
 (:class:`~bsc_gym.wrappers.GameControllerInterface`) it turns the tool with the right
 stick, moves with the left one and keeps the force itself by watching a force readout
-and pressing the Z buttons. Reaction delay and signal-dependent noise come from the
-motor filters of :mod:`.motor` (shared with every operator).
+and tapping the Z buttons, waiting for the readout to settle after each tap. Reaction
+delay and signal-dependent noise come from the motor filters of :mod:`.motor` (shared
+with every operator).
 """
 
 from __future__ import annotations
@@ -41,7 +42,10 @@ class SurfaceTraits:
         speed: slider setting, 0..1 of the interface's top speed.
         motor_noise: signal-dependent noise of stick deflections.
         force_tolerance_n: gamepad only: how far from 10 N the readout may go before it
-            presses a Z button.
+            taps a Z button.
+        tap_s: gamepad only: how long a tap of a Z button lasts; after one it waits for
+            the readout to settle (the tap, twice its reaction delay and 0.1 s) before
+            it judges again (intermittent control).
         rotation_gain: gamepad only: right-stick deflection per radian of attitude error.
         start_delay_s: before it starts (finds the trigger, settles the tool).
     """
@@ -54,6 +58,7 @@ class SurfaceTraits:
     speed: float = 0.7
     motor_noise: float = 0.05
     force_tolerance_n: float = 1.0
+    tap_s: float = 0.04
     rotation_gain: float = 3.0
     start_delay_s: float = 0.5
 
@@ -66,6 +71,7 @@ class SurfaceTraits:
         check_real("speed", self.speed, low=0.0, high=1.0)
         check_real("motor_noise", self.motor_noise, low=0.0, high=2.0)
         check_real("force_tolerance_n", self.force_tolerance_n, low=0.0, high=20.0)
+        check_real("tap_s", self.tap_s, low=0.0, high=2.0)
         check_real("rotation_gain", self.rotation_gain, low=0.0, high=50.0)
         check_real("start_delay_s", self.start_delay_s, low=0.0, high=10.0)
 
@@ -73,13 +79,15 @@ class SurfaceTraits:
 SURFACE_SKILLED = SurfaceTraits()
 SURFACE_NOVICE = SurfaceTraits(reaction_delay_s=0.4, glance_s=1.0, normal_error_deg=6.0,
                                position_sd_m=0.002, lateral_tolerance_m=0.007, speed=0.4,
-                               motor_noise=0.2, force_tolerance_n=2.5, rotation_gain=2.0,
+                               motor_noise=0.2, force_tolerance_n=2.0, tap_s=0.08,
+                               rotation_gain=2.0,
                                start_delay_s=1.5)
 #: Per-operator ranges of a novice population (uniform), around SURFACE_NOVICE.
 SURFACE_NOVICE_RANGES: dict[str, tuple[float, float]] = {
     "reaction_delay_s": (0.25, 0.5), "glance_s": (0.6, 1.4), "normal_error_deg": (4.0, 9.0),
     "position_sd_m": (0.001, 0.003), "lateral_tolerance_m": (0.004, 0.01),
-    "speed": (0.3, 0.6), "motor_noise": (0.1, 0.3), "force_tolerance_n": (1.5, 3.5),
+    "speed": (0.3, 0.6), "motor_noise": (0.1, 0.3), "force_tolerance_n": (1.0, 3.0),
+    "tap_s": (0.05, 0.12),
     "rotation_gain": (1.5, 3.0), "start_delay_s": (0.8, 2.5)}
 
 
@@ -140,6 +148,8 @@ class SurfaceOperator:
         self._normal_err = np.zeros(3)
         self._steer = 0.0
         self._press = 0.0
+        self._tap = 0.0
+        self._wait = 0.0
 
     # ------------------------------------------------------------ perception
     def _perceive(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
@@ -229,12 +239,14 @@ class SurfaceOperator:
             tb = R_now.T @ tangent
             left = t.speed * tb[:2] / max(float(np.linalg.norm(tb[:2])), 1e-9)
         target = 10.0
-        if force < target - t.force_tolerance_n:
-            self._press = 1.0  # LB: +Z_b, into the surface
-        elif force > target + t.force_tolerance_n:
-            self._press = -1.0  # RB: back off
-        elif abs(force - target) < 0.5 * t.force_tolerance_n:
+        self._tap -= self.dt
+        self._wait -= self.dt
+        if self._tap <= 0.0:
             self._press = 0.0
+        if self._wait <= 0.0 and abs(force - target) > t.force_tolerance_n:
+            self._press = 1.0 if force < target else -1.0  # LB: +Z_b, into it; RB: back off
+            self._tap = t.tap_s
+            self._wait = t.tap_s + 2.0 * t.reaction_delay_s + 0.1
         rb, lb = (1.0, -1.0) if self._press < 0 else ((-1.0, 1.0) if self._press > 0
                                                       else (-1.0, -1.0))
         return np.concatenate([left, right, [rb, lb, -1.0, -1.0]])

@@ -17,11 +17,13 @@ class JointVelocityInterface(gym.Wrapper):
     exposes the robot's own kinematics (``world.chain``, a
     :class:`~bsc_gym.shared_control.manipulation.ScrewChain`) and joint normalization
     (``world.dofs``). The wrapper reads only the measured joint angles (``info["q"]``)
-    and the measured force (``info["force_z"]``), as the real interface would.
+    and the measured force (``info["force_z"]``), as the real interface would. Env action
+    components after the joints (e.g. a gripper) are appended to the device's and passed
+    through unchanged.
 
     Args:
         env: the manipulator env.
-        device: the device's action space (what the operator's hand produces).
+        device: the device's action space for the arm (what the operator's hand produces).
     """
 
     def __init__(self, env: gym.Env, device: gym.spaces.Box) -> None:
@@ -34,6 +36,15 @@ class JointVelocityInterface(gym.Wrapper):
         self.dofs = world.dofs
         self.max_speed = np.asarray(world.dofs.max_rate, dtype=np.float64)
         self.dt = float(env.unwrapped.dt)  # type: ignore[attr-defined]
+        n_env = int(env.action_space.shape[0])  # type: ignore[index]
+        self.n_arm = int(self.chain.n)
+        if n_env < self.n_arm:
+            raise ValueError(f"env: expected at least {self.n_arm} action components (the "
+                             f"joints), got {n_env}")
+        self.n_device = int(device.shape[0])
+        extra = n_env - self.n_arm
+        if extra:
+            device = gym.spaces.Box(-1.0, 1.0, (self.n_device + extra,), dtype=np.float32)
         self.action_space = device
         self.device = device
         self._q: np.ndarray | None = None
@@ -65,8 +76,9 @@ class JointVelocityInterface(gym.Wrapper):
         if self._q is None:
             raise RuntimeError(f"{type(self).__name__}: call reset() before step()")
         device, _ = check_action(action, self.device)
-        qdot, diag = self._joint_velocities(device, self._q)
-        command = np.clip(qdot / self.max_speed, -1.0, 1.0)
+        qdot, diag = self._joint_velocities(device[: self.n_device], self._q)
+        command = np.concatenate([np.clip(qdot / self.max_speed, -1.0, 1.0),
+                                  device[self.n_device:]])
         obs, reward, terminated, truncated, info = self.env.step(command.astype(np.float32))
         self._read(info)
         info.update(device=device, **diag)

@@ -90,6 +90,7 @@ class SurfaceMetrics:
     normal_error_sum_deg: float = 0.0
     completion_time_s: float = math.nan
     progress_m: float = 0.0
+    lost_contacts: int = 0
     clipped_actions: int = 0
 
     def as_dict(self) -> dict[str, Any]:
@@ -103,6 +104,7 @@ class SurfaceMetrics:
                 "normal_error_deg": self.normal_error_sum_deg / k if k else None,
                 "completion_time_s": self.completion_time_s if done else None,
                 "progress_m": self.progress_m, "trace_points": k,
+                "lost_contacts": self.lost_contacts,
                 "completed_cycles": int(done),
                 "cycle_times_s": [self.completion_time_s] if done else [],
                 "clipped_actions": self.clipped_actions}
@@ -155,6 +157,7 @@ class SurfaceTask:
             events.append("contact")
         if self._drawing and not drawing and not self.done:
             events.append("lost_contact")
+            met.lost_contacts += 1
         self._drawing = drawing
         progress = 0.0
         band = 0.0

@@ -39,7 +39,8 @@ class UR5SurfaceTrackingEnv(TaskEnv):
     ``reward_force_band``, ``reward_outside``).
 
     ## Starting State
-    The tip 1.5 cm above the L's start, normal to the surface.
+    The tip 1.5 cm above the L's start, normal to the surface. ``reset(options=...)``
+    accepts ``cycles`` (only 1: the L is drawn once).
 
     ## Episode End
     Terminates when the L is complete (start, corner, end reached while drawing);
@@ -51,7 +52,8 @@ class UR5SurfaceTrackingEnv(TaskEnv):
     force along Z_b [N]), ``tip_uv`` (the tip in surface coordinates, for analysis) and
     ``metrics`` (``force_rms_error_n`` and ``within_band_fraction`` from the first
     contact, ``path_deviation_m``, ``outside_region_s``, ``normal_error_deg`` over the
-    drawn trace, ``completion_time_s``, ``progress_m``, ``trace_points``). The drawn
+    drawn trace, ``completion_time_s``, ``progress_m``, ``trace_points``,
+    ``lost_contacts``; ``None`` while undefined, e.g. before the first contact). The drawn
     trace is ``env.unwrapped.task.trace``.
 
     ## Shared control
@@ -67,7 +69,7 @@ class UR5SurfaceTrackingEnv(TaskEnv):
     - v0: first version.
     """
 
-    reset_options = ()
+    reset_options = ("cycles",)
 
     def __init__(self, render_mode: str | None = None, width: int = 480, height: int = 360,
                  camera: str = "side", config: UR5Config | None = None,
@@ -83,6 +85,10 @@ class UR5SurfaceTrackingEnv(TaskEnv):
         return {"start": tuple(self.task.corners[0])}
 
     def _on_reset(self, state: State, options: dict[str, Any]) -> None:
+        cycles = options.get("cycles", 1)
+        if cycles != 1:
+            raise ValueError(f"options['cycles']: the L is drawn once per episode; expected 1, "
+                             f"got {cycles!r}")
         self.task.reset_episode(self.world.surface, state.t)
 
     def _on_step(self, state: State, clipped: int) -> tuple[float, dict[str, float],

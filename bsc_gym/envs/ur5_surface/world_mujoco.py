@@ -66,7 +66,69 @@ def tool_pose(surface: CylinderPatch, u: float, s: float, hover_m: float) -> Flo
     return T
 
 
-class UR5SurfaceWorld(RendersOffscreen):
+class UR5Arm(RendersOffscreen):
+    """What every UR5 world shares: the arm, its servos, its F/T sensor, its own FK.
+
+    Args:
+        model: the compiled scene (the arm of ``ur5_surface.xml`` plus a tool).
+        tool_m: the tool point's distance from the flange along Z_b.
+        payload_kg: mass hanging on the sensor, whose weight is removed.
+        config: rates and sensor noise.
+    """
+
+    def __init__(self, model: mujoco.MjModel, tool_m: float, payload_kg: float,
+                 config: UR5Config) -> None:
+        self.config = config
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.frame_skip = max(1, int(round(1.0 / (config.control_hz * model.opt.timestep))))
+        self.dt = self.frame_skip * model.opt.timestep
+        self.dofs = DofSet([DofSpec(n, lo, hi, MAX_SPEED)
+                            for n, (lo, hi) in zip(JOINTS, JOINT_LIMITS, strict=True)])
+        self.chain = ur5_chain(tool_m)
+        self.payload_kg = payload_kg
+        self._qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in JOINTS])
+        self._vadr = np.array([model.jnt_dofadr[model.joint(j).id] for j in JOINTS])
+        self._force_adr = int(model.sensor_adr[model.sensor("ft_force").id])
+        self._torque_adr = int(model.sensor_adr[model.sensor("ft_torque").id])
+        self._rng = np.random.default_rng(0)
+
+    def _place_arm(self, target: FloatArray) -> None:
+        """Reset the data with the tool at pose ``target`` (IK from the seed posture)."""
+        q, ok = self.chain.ik(target, np.asarray(SEED_Q), tol_rad=1e-10, tol_m=1e-10)
+        if not ok:
+            raise RuntimeError(f"IK failed for the start pose {target[:3, 3]}")
+        q = (q + math.pi) % (2 * math.pi) - math.pi
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        d.qpos[self._qadr] = q
+        d.act[:6] = q  # the servos' set-points
+
+    def _drive(self, command: FloatArray) -> None:
+        self.data.ctrl[:6] = MAX_SPEED * np.asarray(command[:6], dtype=np.float64)
+        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
+
+    def _arm_state(self, command: FloatArray, **sensors: Any) -> State:
+        d = self.data
+        q = d.qpos[self._qadr].copy()
+        T = self.chain.fk(q)
+        R = T[:3, :3]
+        g_b = R.T @ np.array([0.0, 0.0, -9.81])
+        raw_f = d.sensordata[self._force_adr:self._force_adr + 3]
+        force = raw_f + self.payload_kg * g_b  # parent-on-child force, weight removed
+        force = force + self._rng.normal(0.0, self.config.force_noise_n, 3)
+        torque = d.sensordata[self._torque_adr:self._torque_adr + 3].copy()
+        return State(t=float(d.time), q=q, qd=d.qvel[self._vadr].copy(), command=command,
+                     sensors={"force": force, "torque": torque, "tip": T[:3, 3].copy(),
+                              "R": R.copy(), **sensors})
+
+    def render(self, width: int, height: int, camera: str = "side") -> np.ndarray:
+        """RGB frame of the scene."""
+        renderer, _ = self.offscreen(width, height)
+        return renderer.render(self.data, camera)
+
+
+class UR5SurfaceWorld(UR5Arm):
     """UR5 + wrist force sensor + spring-loaded marker over a cylinder patch (World contract).
 
     ``sensors`` of a state: ``force`` / ``torque`` (3,) measured at the flange in {b},
@@ -77,16 +139,9 @@ class UR5SurfaceWorld(RendersOffscreen):
     """
 
     def __init__(self, config: UR5Config | None = None) -> None:
-        self.config = cfg = config if config is not None else UR5Config()
-        self.model = model = mujoco.MjModel.from_xml_path(str(ASSET))
-        self.data = mujoco.MjData(model)
-        self.frame_skip = max(1, int(round(1.0 / (cfg.control_hz * model.opt.timestep))))
-        self.dt = self.frame_skip * model.opt.timestep
-        self.dofs = DofSet([DofSpec(n, lo, hi, MAX_SPEED)
-                            for n, (lo, hi) in zip(JOINTS, JOINT_LIMITS, strict=True)])
-        self.chain = ur5_chain(TOOL_M)
-        self._qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in JOINTS])
-        self._vadr = np.array([model.jnt_dofadr[model.joint(j).id] for j in JOINTS])
+        cfg = config if config is not None else UR5Config()
+        model = mujoco.MjModel.from_xml_path(str(ASSET))
+        super().__init__(model, TOOL_M, PAYLOAD_KG, cfg)
         self._spring = int(model.jnt_qposadr[model.joint("tip_spring").id])
         self._surface_geom = model.geom("surface").id
         # the compiler marks the geom as sharing its body's inertial frame and would then
@@ -94,10 +149,6 @@ class UR5SurfaceWorld(RendersOffscreen):
         model.geom_sameframe[self._surface_geom] = 0
         self._tip_geom = model.geom("tip").id
         self._workpiece = model.body("workpiece").id
-        self._force_adr = int(model.sensor_adr[model.sensor("ft_force").id])
-        self._torque_adr = int(model.sensor_adr[model.sensor("ft_torque").id])
-        self._flange = model.site("flange").id
-        self._rng = np.random.default_rng(0)
         self.surface = CylinderPatch(np.zeros(3), np.array([1.0, 0.0, 0.0]), 0.3)
 
     def _place_surface(self, surface: CylinderPatch) -> None:
@@ -120,45 +171,20 @@ class UR5SurfaceWorld(RendersOffscreen):
         self.surface = CylinderPatch.sample(rng, self.config.surface)
         self._place_surface(self.surface)
         u, s = opts.get("start", (0.0, 0.0))
-        target = tool_pose(self.surface, float(u), float(s), self.config.hover_m)
-        q, ok = self.chain.ik(target, np.asarray(SEED_Q), tol_rad=1e-10, tol_m=1e-10)
-        if not ok:
-            raise RuntimeError(f"IK failed for the start pose {target[:3, 3]} (surface "
-                               f"{self.surface})")
-        q = (q + math.pi) % (2 * math.pi) - math.pi
-        m, d = self.model, self.data
-        mujoco.mj_resetData(m, d)
-        d.qpos[self._qadr] = q
-        d.act[:] = q  # the servos' set-points
-        mujoco.mj_forward(m, d)
+        self._place_arm(tool_pose(self.surface, float(u), float(s), self.config.hover_m))
+        mujoco.mj_forward(self.model, self.data)
         return self._state(np.zeros(6))
 
     def apply(self, command: FloatArray) -> State:
         """Joint velocities ``command`` in [-1, 1] of their limits, for one control period."""
-        self.data.ctrl[:] = MAX_SPEED * np.asarray(command, dtype=np.float64)
-        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
+        self._drive(command)
         return self._state(np.asarray(command, dtype=np.float64))
 
     def _state(self, command: FloatArray) -> State:
         d = self.data
-        q = d.qpos[self._qadr].copy()
-        T = self.chain.fk(q)
-        R = T[:3, :3]
-        g_b = R.T @ np.array([0.0, 0.0, -9.81])
-        raw_f = d.sensordata[self._force_adr:self._force_adr + 3]
-        force = raw_f + PAYLOAD_KG * g_b  # parent-on-child force, weight removed
-        force = force + self._rng.normal(0.0, self.config.force_noise_n, 3)
-        torque = d.sensordata[self._torque_adr:self._torque_adr + 3].copy()
         pairs = d.contact.geom[: d.ncon]
         touching = bool(np.any((pairs == self._tip_geom).any(axis=1)
                                & (pairs == self._surface_geom).any(axis=1))) if d.ncon else False
-        return State(t=float(d.time), q=q, qd=d.qvel[self._vadr].copy(), command=command,
-                     sensors={"force": force, "torque": torque, "tip": T[:3, 3].copy(),
-                              "R": R.copy(), "in_contact": touching,
-                              "tip_compression_m": -float(d.qpos[self._spring]),
-                              "tip_true": d.site("tip").xpos.copy()})
-
-    def render(self, width: int, height: int, camera: str = "side") -> np.ndarray:
-        """RGB frame of the scene."""
-        renderer, _ = self.offscreen(width, height)
-        return renderer.render(self.data, camera)
+        return self._arm_state(command, in_contact=touching,
+                               tip_compression_m=-float(d.qpos[self._spring]),
+                               tip_true=d.site("tip").xpos.copy())

@@ -83,7 +83,7 @@
                   <geom class="link" type="cylinder" size="0.04 0.0125" pos="0 0 0.0125"
                         mass="0.3" material="dark"/>
                   <!-- marker tool: holder to 0.115 m, spring-loaded tip to 0.124 m -->
-                  <geom class="link" type="cylinder" size="0.015 0.045" pos="0 0 0.07"
+                  <geom name="holder" class="link" type="cylinder" size="0.015 0.045" pos="0 0 0.07"
                         mass="0.15" material="ur_grey"/>
                   <body name="marker_tip" pos="0 0 0.12" gravcomp="1">
                     <joint name="tip_spring" type="slide" axis="0 0 1" range="-0.025 0"
