@@ -10,8 +10,10 @@ soil model cuts, pours and relaxes as in real use. Reported:
 - the soil model's cost per step at two grid resolutions (48 x 64 and 192 x 256 cells)
   and the cells its relaxation visits: per-step soil work touches only the tiles near
   recent changes, so it follows the disturbed area (in cells), not the container's size;
-- for bsc/QuadrotorAcrobatics-v0 (replaying a skilled pilot's laps): steps/s, real-time
-  factor and the same ratio to its raw physics.
+- for bsc/QuadrotorAcrobatics-v0 (replaying a skilled pilot's laps) and
+  bsc/UR5SurfaceTracking-v0 / bsc/UR5MaterialHandling-v0 (replaying a skilled operator's
+  ISNA run, and a scripted pick-and-place): steps/s, real-time factor and the same ratio
+  to raw physics.
 """
 
 from __future__ import annotations
@@ -28,6 +30,8 @@ from bsc_gym.envs.excavator.scripted import follow_plan
 from bsc_gym.envs.excavator.soil import SoilGrid
 from bsc_gym.envs.quadrotor import QuadrotorAcrobaticsEnv
 from bsc_gym.envs.quadrotor import world_mujoco as quad_world
+from bsc_gym.envs.ur5_surface import UR5MaterialHandlingEnv, UR5SurfaceTrackingEnv
+from bsc_gym.envs.ur5_surface import world_mujoco as ur5_world
 from bsc_gym.human_models import make_operator, run_operator
 
 SOIL_METHODS = ("depth_at", "cut", "deposit", "relax")
@@ -162,7 +166,50 @@ def main(argv: list[str] | None = None) -> int:
               f"{np.mean(visited) / 2:.0f} cells per pass = {np.mean(visited) / 2 / cells:.0%} "
               f"of the grid")
     quadrotor(args.repeats)
+    ur5(args.repeats)
     return 0
+
+
+def timed_replay(label: str, env: Any, actions: np.ndarray, module: Any, repeats: int) -> None:
+    """Print ``env.step`` against its raw physics over ``actions`` (best of ``repeats``)."""
+    best_env, best_phys = float("inf"), float("inf")
+    for _ in range(repeats):
+        with PhysicsTimer(module) as physics:
+            total = replay(env, actions)
+        if total < best_env:
+            best_env, best_phys = total, physics.seconds
+    steps = len(actions)
+    per_step = best_env / steps
+    print(f"{label}: {steps} steps, control {1 / env.dt:.0f} Hz, {env.frame_skip} substeps of "
+          f"{env.model.opt.timestep * 1e3:.0f} ms: env.step {per_step * 1e6:.0f} us -> "
+          f"{1 / per_step:.0f} steps/s, real-time factor {env.dt / per_step:.0f}x; raw "
+          f"physics {best_phys / steps * 1e6:.0f} us -> env.step is "
+          f"{best_env / best_phys:.2f}x its raw physics (aim <= 1.3x)")
+
+
+def ur5(repeats: int) -> None:
+    """The UR5 envs: a skilled ISNA run's joint commands; random-ish handling moves."""
+    import gymnasium as gym
+
+    from bsc_gym.human_models.surface_operator import make_surface_operator
+    from bsc_gym.wrappers import HybridForceMotion
+
+    wrapped = HybridForceMotion(gym.make("bsc/UR5SurfaceTracking-v0"))
+    op = make_surface_operator("skilled", interface="isna", dt=wrapped.unwrapped.dt)
+    commands: list[np.ndarray] = []
+    obs, info = wrapped.reset(seed=0)
+    op.reset(seed=0, plan=wrapped.unwrapped.plan())
+    for _ in range(2000):
+        obs, _, term, trunc, info = wrapped.step(op.act(obs, info))
+        commands.append(np.asarray(info["command"], dtype=np.float64))
+        if term or trunc:
+            break
+    timed_replay("UR5 surface tracking (a skilled ISNA run)", UR5SurfaceTrackingEnv(),
+                 np.array(commands), ur5_world, repeats)
+    rng = np.random.default_rng(0)
+    moves = np.concatenate([0.05 * rng.standard_normal((1500, 6)), -np.ones((1500, 1))], axis=1)
+    timed_replay("UR5 material handling (small random joint moves)", UR5MaterialHandlingEnv(),
+                 np.clip(moves, -1, 1), ur5_world, repeats)
 
 
 def quadrotor(repeats: int) -> None:

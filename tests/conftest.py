@@ -1,5 +1,10 @@
 import os
 
+# as bsc_gym.envs does on import, for test modules that import mujoco before bsc_gym:
+# MuJoCo picks its GL backend when it is first imported
+if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY") and os.name == "posix":
+    os.environ["MUJOCO_GL"] = "egl"
+
 from hypothesis import HealthCheck, settings
 
 # CI runs derandomized so that a red build is reproducible; locally, explore freely.

@@ -80,3 +80,20 @@ def test_quadrotor_benchmark_smoke_from_the_cli(tmp_path):
     mtimes = [r.stat().st_mtime for r in runs]
     assert len(runs) == 4 and main(args) == 0  # resumes: nothing is run again
     assert [r.stat().st_mtime for r in sorted((tmp_path / "runs").glob("*.parquet"))] == mtimes
+
+
+def test_ur5_surface_benchmark_smoke_from_the_cli(tmp_path):
+    args = ["bench", "ur5-surface", "--out", str(tmp_path), "--operators", "1",
+            "--backend", "sequential", "--quiet"]
+    assert main(args) == 0
+    summary = pd.read_csv(tmp_path / "summary.csv")
+    assert list(zip(summary["group"], summary["interface"], strict=True)) == [
+        ("skilled", "gamepad"), ("skilled", "isna"), ("novice", "gamepad"), ("novice", "isna")]
+    runs = pd.read_csv(tmp_path / "per_run.csv")
+    assert len(runs) == 4 and runs["force_rms_error_n"].notna().all()
+    isna = summary[summary["interface"] == "isna"]
+    assert (isna["within_band_pct"] > 70).all()
+    report = (tmp_path / "report.md").read_text()
+    assert "Paired, novice" in report and "Fig. 7.7" in report
+    for fig in ("fig_7_7a_force.png", "fig_7_7b_lines.png", "fig_7_11_orientation.png"):
+        assert (tmp_path / fig).stat().st_size > 10_000

@@ -70,7 +70,7 @@ class CylinderPatch:
     @property
     def side(self) -> FloatArray:
         """Unit ``up x axis``: the direction of increasing ``s`` at the top."""
-        return np.cross(self.axis, [0.0, 0.0, 1.0]) * -1.0
+        return np.array([-float(self.axis[1]), float(self.axis[0]), 0.0])  # up x axis
 
     @property
     def yaw(self) -> float:

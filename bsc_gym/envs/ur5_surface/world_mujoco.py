@@ -89,6 +89,8 @@ class UR5Arm(RendersOffscreen):
         self.payload_kg = payload_kg
         self._qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in JOINTS])
         self._vadr = np.array([model.jnt_dofadr[model.joint(j).id] for j in JOINTS])
+        self.tool_m = tool_m
+        self._flange = model.site("flange").id
         self._force_adr = int(model.sensor_adr[model.sensor("ft_force").id])
         self._torque_adr = int(model.sensor_adr[model.sensor("ft_torque").id])
         self._rng = np.random.default_rng(0)
@@ -111,16 +113,17 @@ class UR5Arm(RendersOffscreen):
     def _arm_state(self, command: FloatArray, **sensors: Any) -> State:
         d = self.data
         q = d.qpos[self._qadr].copy()
-        T = self.chain.fk(q)
-        R = T[:3, :3]
+        # the tool pose from the joints: MuJoCo's kinematics of the same chain (it equals
+        # self.chain.fk(q) to 1e-9, tested) and faster than the PoE product in Python
+        R = d.site_xmat[self._flange].reshape(3, 3).copy()
+        tip = d.site_xpos[self._flange] + self.tool_m * R[:, 2]
         g_b = R.T @ np.array([0.0, 0.0, -9.81])
         raw_f = d.sensordata[self._force_adr:self._force_adr + 3]
         force = raw_f + self.payload_kg * g_b  # parent-on-child force, weight removed
         force = force + self._rng.normal(0.0, self.config.force_noise_n, 3)
         torque = d.sensordata[self._torque_adr:self._torque_adr + 3].copy()
         return State(t=float(d.time), q=q, qd=d.qvel[self._vadr].copy(), command=command,
-                     sensors={"force": force, "torque": torque, "tip": T[:3, 3].copy(),
-                              "R": R.copy(), **sensors})
+                     sensors={"force": force, "torque": torque, "tip": tip, "R": R, **sensors})
 
     def render(self, width: int, height: int, camera: str = "side") -> np.ndarray:
         """RGB frame of the scene."""

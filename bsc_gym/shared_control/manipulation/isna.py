@@ -70,18 +70,20 @@ class ISNAConfig:
         force_n: the reference contact force ``F_d`` [N].
         speed_m_s: translation speed at full slider (``alpha = slider * speed``).
         integral_limit: per-component clamp of ``int H_e`` (rad s for orientation,
-            N s for force).
+            N s for force). The defaults keep a small integral for slow disturbances that
+            a large initial error (a new stick attitude, the approach before contact)
+            cannot wind up: the integral adds at most 0.005 rad/s and 1 cm/s.
         damping: damping of the pseudo-inverse near singularities (0: plain pinv).
         max_joint_speed_rad_s: per-joint limit of the output (7.30).
     """
 
     p_orientation_per_s: tuple[float, float, float] = (2.0, 2.0, 2.0)
-    i_orientation_per_s2: tuple[float, float, float] = (0.5, 0.5, 0.5)
+    i_orientation_per_s2: tuple[float, float, float] = (0.1, 0.1, 0.1)
     p_force_m_per_s_n: float = 0.004
     i_force_m_per_s2_n: float = 0.01
     force_n: float = 10.0
     speed_m_s: float = 0.05
-    integral_limit: tuple[float, float] = (0.5, 1.0)
+    integral_limit: tuple[float, float] = (0.05, 1.0)
     damping: float = 0.01
     max_joint_speed_rad_s: tuple[float, ...] = (math.pi,) * 6
 

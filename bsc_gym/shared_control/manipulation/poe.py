@@ -152,6 +152,25 @@ class ScrewChain:
         B = as_array("B", self.B, shape=(6, None))
         object.__setattr__(self, "M", M)
         object.__setattr__(self, "B", B)
+        # per joint, for the fast exponentials: [w], [w]^2, v, revolute or not
+        K = [hat(B[:3, i]) for i in range(B.shape[1])]
+        object.__setattr__(self, "_K", K)
+        object.__setattr__(self, "_K2", [k @ k for k in K])
+        object.__setattr__(self, "_revolute", [bool(np.linalg.norm(B[:3, i]) > 0.5)
+                                               for i in range(B.shape[1])])
+
+    def _exp(self, i: int, theta: float) -> FloatArray:
+        """``exp([B_i] theta)`` for a unit screw (revolute, |w| = 1, or prismatic)."""
+        T = np.eye(4)
+        v = self.B[3:, i]
+        if not self._revolute[i]:  # type: ignore[attr-defined]
+            T[:3, 3] = v * theta
+            return T
+        K, K2 = self._K[i], self._K2[i]  # type: ignore[attr-defined]
+        s, c = math.sin(theta), 2.0 * math.sin(theta / 2) ** 2  # sin, 1 - cos
+        T[:3, :3] += s * K + c * K2
+        T[:3, 3] = theta * v + c * (K @ v) + (theta - s) * (K2 @ v)
+        return T
 
     @property
     def n(self) -> int:
@@ -166,7 +185,7 @@ class ScrewChain:
         joints = self._q(q)
         T = self.M.copy()
         for i in range(self.n):
-            T = T @ exp_se3(self.B[:, i] * joints[i])
+            T = T @ self._exp(i, float(joints[i]))
         return T
 
     def jacobian(self, q: ArrayLike) -> FloatArray:
@@ -175,8 +194,11 @@ class ScrewChain:
         J = np.zeros((6, self.n))
         T = np.eye(4)
         for i in range(self.n - 1, -1, -1):
-            J[:, i] = adjoint(T) @ self.B[:, i]
-            T = T @ exp_se3(-self.B[:, i] * joints[i])
+            R, p = T[:3, :3], T[:3, 3]
+            w, v = R @ self.B[:3, i], R @ self.B[3:, i]
+            J[:3, i] = w
+            J[3:, i] = np.cross(p, w) + v  # Ad_T B_i = [R w; [p] R w + R v]
+            T = T @ self._exp(i, -float(joints[i]))
         return J
 
     def ik(self, T_d: ArrayLike, q0: ArrayLike, *, tol_rad: float = 1e-9,
