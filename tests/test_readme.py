@@ -49,6 +49,18 @@ def test_quadrotor_tables_are_what_its_benchmark_writes(tmp_path):
         assert phrase in report
 
 
+@pytest.mark.slow
+def test_ur5_table_is_what_its_benchmark_writes(tmp_path):
+    """The README's UR5 table is exactly the one ``bsc-gym bench ur5-surface`` writes."""
+    from bsc_gym.cli import main
+
+    assert main(["bench", "ur5-surface", "--out", str(tmp_path), "--quiet"]) == 0
+    report = (tmp_path / "report.md").read_text()
+    assert table("ur5-table") in report
+    for phrase in ("-76.5 (", "-85.0 ("):
+        assert phrase in report
+
+
 def test_commands_are_single_lines_with_installs():
     main, tests = block("main-command").strip(), block("test-command").strip()
     assert "\n" not in main and "\n" not in tests

@@ -11,6 +11,10 @@
   the marker tool carries a spring-loaded tip (a slide along the tool axis, 2000 N/m,
   5 mm per 10 N, 25 mm of travel): the compliance that keeps force regulation through a velocity
   interface stable. The surface is a horizontal cylinder patch, resized per episode.
+  Contacts: the surface uses solref "0.005 1" (a stiff contact, time constant 2.5x the
+  2 ms step, FACTS.md) and the default solimp, so nearly all of the tool's compliance is
+  the tip spring's (10 N: 5 mm of spring, ~0.1 mm of contact penetration); elliptic
+  friction cones with impratio 5 keep the sliding tip from creeping; friction 0.4.
 -->
 <mujoco model="bsc_ur5_surface">
   <compiler angle="radian" autolimits="true"/>
