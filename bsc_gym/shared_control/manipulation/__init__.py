@@ -1,6 +1,16 @@
 """Manipulator shared control (dissertation ch. 7, SPEC §5): numpy only, no gymnasium."""
 
-from .geometry import UR5_R0, UR5Lengths, ur5_chain, ur5_table
+from .geometry import (
+    IRB4600_LIMITS,
+    IRB4600_R0,
+    IRB4600_SPEEDS,
+    UR5_R0,
+    IRB4600Lengths,
+    UR5Lengths,
+    irb4600_chain,
+    ur5_chain,
+    ur5_table,
+)
 from .isna import (
     ISNAConfig,
     ISNAController,
@@ -26,7 +36,11 @@ from .poe import (
 from .teleop import GamepadScales, gamepad_twist
 
 __all__ = [
+    "IRB4600_LIMITS",
+    "IRB4600_R0",
+    "IRB4600_SPEEDS",
     "UR5_R0",
+    "IRB4600Lengths",
     "GamepadScales",
     "ISNAConfig",
     "ISNAController",
@@ -40,6 +54,7 @@ __all__ = [
     "hat",
     "hat6",
     "inverse",
+    "irb4600_chain",
     "log_se3",
     "log_so3",
     "navigator_velocity",

@@ -71,3 +71,51 @@ def ur5_chain(tool_m: float = 0.0, lengths: UR5Lengths | None = None) -> ScrewCh
     shift = np.array([0.0, 0.0, tool_m])
     B = np.column_stack([screw_axis(s, a - shift) for s, a in ur5_table(g)])
     return ScrewChain(M=M, B=B)
+
+
+@dataclass(frozen=True)
+class IRB4600Lengths:
+    """ABB IRB 4600-60/2.05 lengths [m] (the product specification's DH values)."""
+
+    d1: float = 0.495
+    a1: float = 0.175
+    a2: float = 0.900
+    a3: float = 0.175
+    d4: float = 0.960
+    d6: float = 0.135
+
+    def __post_init__(self) -> None:
+        for name in ("d1", "a1", "a2", "a3", "d4", "d6"):
+            check_real(name, getattr(self, name), low=0.0, low_open=True, high=3.0)
+
+
+#: IRB 4600-60/2.05 joint limits [rad] and speed limits [rad/s] (product specification).
+IRB4600_LIMITS = ((-3.141, 3.141), (-1.570, 2.617), (-3.141, 1.308), (-6.981, 6.981),
+                  (-2.181, 2.094), (-6.981, 6.981))
+IRB4600_SPEEDS = (3.054, 3.054, 3.054, 4.363, 4.363, 6.283)
+#: {b} in {s} at q = 0 for the camera frame: X_b right (-Y_s), Y_b up (+Z_s), Z_b back
+#: toward the wrist (-X_s), the camera looking along -Z_b (the frame (7.22) assumes).
+IRB4600_R0 = np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+
+
+def irb4600_chain(tool_m: float = 0.0, lengths: IRB4600Lengths | None = None) -> ScrewChain:
+    """The IRB 4600 as a body-form chain, {b} ``tool_m`` beyond the flange along the tool.
+
+    At q = 0 the upper arm stands vertical and the forearm points along +X_s; the joint
+    axes are Z_s (1), Y_s (2, 3, 5) and X_s (4, 6) through the DH points; body screws are
+    ``B_i = Ad_{M^-1} S_i``.
+    """
+    from .poe import adjoint, inverse
+
+    check_real("tool_m", tool_m, low=0.0, high=1.0)
+    g = lengths if lengths is not None else IRB4600Lengths()
+    wrist_z = g.d1 + g.a2 + g.a3
+    x, y, z = np.eye(3)
+    axes = [(z, (0.0, 0.0, 0.0)), (y, (g.a1, 0.0, g.d1)), (y, (g.a1, 0.0, g.d1 + g.a2)),
+            (x, (g.a1, 0.0, wrist_z)), (y, (g.a1 + g.d4, 0.0, wrist_z)),
+            (x, (g.a1 + g.d4, 0.0, wrist_z))]
+    M = np.eye(4)
+    M[:3, :3] = IRB4600_R0
+    M[:3, 3] = [g.a1 + g.d4 + g.d6 + tool_m, 0.0, wrist_z]
+    S = np.column_stack([screw_axis(w, a) for w, a in axes])
+    return ScrewChain(M=M, B=adjoint(inverse(M)) @ S)
