@@ -12,8 +12,8 @@ import numpy as np
 
 from ...shared_control._checks import FloatArray, check_real
 from ...shared_control.manipulation import ur5_chain
-from ..core import DofSet, DofSpec, State
-from ..rendering import RendersOffscreen
+from ..arm import ArmWorld
+from ..core import State
 from .surface import CylinderPatch, SurfaceConfig
 
 ASSET = pathlib.Path(__file__).parent / "assets" / "ur5_surface.xml"
@@ -66,8 +66,8 @@ def tool_pose(surface: CylinderPatch, u: float, s: float, hover_m: float) -> Flo
     return T
 
 
-class UR5Arm(RendersOffscreen):
-    """What every UR5 world shares: the arm, its servos, its F/T sensor, its own FK.
+class UR5Arm(ArmWorld):
+    """The UR5 of every UR5 scene: the shared arm plus its wrist F/T sensor.
 
     Args:
         model: the compiled scene (the arm of ``ur5_surface.xml`` plus a tool).
@@ -78,37 +78,14 @@ class UR5Arm(RendersOffscreen):
 
     def __init__(self, model: mujoco.MjModel, tool_m: float, payload_kg: float,
                  config: UR5Config) -> None:
+        super().__init__(model, JOINTS, JOINT_LIMITS, (MAX_SPEED,) * 6, ur5_chain(tool_m),
+                         SEED_Q, config.control_hz)
         self.config = config
-        self.model = model
-        self.data = mujoco.MjData(model)
-        self.frame_skip = max(1, int(round(1.0 / (config.control_hz * model.opt.timestep))))
-        self.dt = self.frame_skip * model.opt.timestep
-        self.dofs = DofSet([DofSpec(n, lo, hi, MAX_SPEED)
-                            for n, (lo, hi) in zip(JOINTS, JOINT_LIMITS, strict=True)])
-        self.chain = ur5_chain(tool_m)
         self.payload_kg = payload_kg
-        self._qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in JOINTS])
-        self._vadr = np.array([model.jnt_dofadr[model.joint(j).id] for j in JOINTS])
         self.tool_m = tool_m
         self._flange = model.site("flange").id
         self._force_adr = int(model.sensor_adr[model.sensor("ft_force").id])
         self._torque_adr = int(model.sensor_adr[model.sensor("ft_torque").id])
-        self._rng = np.random.default_rng(0)
-
-    def _place_arm(self, target: FloatArray) -> None:
-        """Reset the data with the tool at pose ``target`` (IK from the seed posture)."""
-        q, ok = self.chain.ik(target, np.asarray(SEED_Q), tol_rad=1e-10, tol_m=1e-10)
-        if not ok:
-            raise RuntimeError(f"IK failed for the start pose {target[:3, 3]}")
-        q = (q + math.pi) % (2 * math.pi) - math.pi
-        m, d = self.model, self.data
-        mujoco.mj_resetData(m, d)
-        d.qpos[self._qadr] = q
-        d.act[:6] = q  # the servos' set-points
-
-    def _drive(self, command: FloatArray) -> None:
-        self.data.ctrl[:6] = MAX_SPEED * np.asarray(command[:6], dtype=np.float64)
-        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
 
     def _arm_state(self, command: FloatArray, **sensors: Any) -> State:
         d = self.data
@@ -124,11 +101,6 @@ class UR5Arm(RendersOffscreen):
         torque = d.sensordata[self._torque_adr:self._torque_adr + 3].copy()
         return State(t=float(d.time), q=q, qd=d.qvel[self._vadr].copy(), command=command,
                      sensors={"force": force, "torque": torque, "tip": tip, "R": R, **sensors})
-
-    def render(self, width: int, height: int, camera: str = "side") -> np.ndarray:
-        """RGB frame of the scene."""
-        renderer, _ = self.offscreen(width, height)
-        return renderer.render(self.data, camera)
 
 
 class UR5SurfaceWorld(UR5Arm):

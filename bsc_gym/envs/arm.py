@@ -1,0 +1,66 @@
+"""What every joint-velocity arm world shares: servos, the robot's own chain, IK placement."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+
+from ..shared_control._checks import FloatArray
+from ..shared_control.manipulation import ScrewChain
+from .core import DofSet, DofSpec
+from .rendering import RendersOffscreen
+
+
+class ArmWorld(RendersOffscreen):
+    """A MuJoCo arm whose first ``n`` actuators take joint velocities (speedJ-like).
+
+    Args:
+        model: the compiled scene.
+        joints: the arm's joint names, base first.
+        limits: ``(low, high)`` per joint [rad] (they normalize ``q``).
+        speeds: speed limit per joint [rad/s] (commands are fractions of it).
+        chain: the robot's own kinematics to its tool frame {b}.
+        seed_q: the posture IK starts from.
+        control_hz: control rate.
+    """
+
+    def __init__(self, model: mujoco.MjModel, joints: Sequence[str],
+                 limits: Sequence[tuple[float, float]], speeds: Sequence[float],
+                 chain: ScrewChain, seed_q: Sequence[float], control_hz: float) -> None:
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.frame_skip = max(1, int(round(1.0 / (control_hz * model.opt.timestep))))
+        self.dt = self.frame_skip * model.opt.timestep
+        self.dofs = DofSet([DofSpec(n, lo, hi, v)
+                            for n, (lo, hi), v in zip(joints, limits, speeds, strict=True)])
+        self.chain = chain
+        self.n_arm = len(joints)
+        self.speeds = np.asarray(speeds, dtype=np.float64)
+        self.seed_q = np.asarray(seed_q, dtype=np.float64)
+        self._qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in joints])
+        self._vadr = np.array([model.jnt_dofadr[model.joint(j).id] for j in joints])
+        self._rng = np.random.default_rng(0)
+
+    def _place_arm(self, target: FloatArray) -> None:
+        """Reset the data with the tool at pose ``target`` (IK from the seed posture)."""
+        q, ok = self.chain.ik(target, self.seed_q, tol_rad=1e-10, tol_m=1e-10)
+        if not ok:
+            raise RuntimeError(f"IK failed for the start pose {target[:3, 3]}")
+        q = (q + math.pi) % (2 * math.pi) - math.pi
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        d.qpos[self._qadr] = q
+        d.act[: self.n_arm] = q  # the servos' set-points
+
+    def _drive(self, command: FloatArray) -> None:
+        n = self.n_arm
+        self.data.ctrl[:n] = self.speeds * np.asarray(command[:n], dtype=np.float64)
+        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
+
+    def render(self, width: int, height: int, camera: str = "side") -> np.ndarray:
+        """RGB frame of the scene from ``camera``."""
+        renderer, _ = self.offscreen(width, height)
+        return renderer.render(self.data, camera)
