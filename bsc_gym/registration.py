@@ -82,6 +82,12 @@ ENV_TABLE: tuple[EnvEntry, ...] = (
         max_episode_steps=7_500,
         description="UR5 moves a block into a cavity that only takes it turned by 90 deg",
     ),
+    EnvEntry(
+        "bsc/ABBTrophyInspection-v0",
+        "bsc_gym.envs.abb_inspection.abb_inspection_v0:ABBTrophyInspectionEnv",
+        max_episode_steps=3_000,
+        description="ABB IRB 4600 with a gripper camera inspects an object and grasps it",
+    ),
 )
 
 

@@ -26,6 +26,7 @@
     <material name="abb" rgba="0.92 0.45 0.1 1"/>
     <material name="dark" rgba="0.15 0.15 0.17 1"/>
     <material name="table" rgba="0.35 0.3 0.25 1"/>
+    <material name="matte" specular="0" shininess="0"/>
   </asset>
   <default>
     <joint damping="20" armature="1"/>
@@ -33,7 +34,8 @@
       <geom type="capsule" contype="0" conaffinity="0" group="1" material="abb"/>
     </default>
     <default class="finger">
-      <geom type="box" material="dark" friction="1.5 0.01 0.001" condim="4" solref="0.004 1"/>
+      <geom type="box" material="dark" friction="1.5 0.01 0.001" condim="4" solref="0.004 1"
+            group="3"/>
       <joint type="slide" damping="5" armature="0.05" range="0 0.05"/>
     </default>
   </default>
@@ -94,6 +96,7 @@
       <freejoint name="ball"/>
       <geom name="ball" type="sphere" size="0.0335" mass="0.057" rgba="0.8 0.95 0.15 1"
             friction="1.2 0.01 0.001" condim="4"/>
+      <site name="ball" size="0.002" rgba="0 0 0 0"/>
     </body>
     <body name="trophy" pos="1.6 0.3 0.6">
       <freejoint name="trophy"/>
@@ -103,14 +106,17 @@
             rgba="0.95 0.75 0.1 1"/>
       <geom name="trophy_cup" type="sphere" size="0.045" pos="0 0 0.15" mass="0.2"
             rgba="0.95 0.75 0.1 1"/>
+      <site name="trophy" pos="0 0 0.15" size="0.002" rgba="0 0 0 0"/>
     </body>
     <body name="cube" pos="1.6 -0.3 0.63">
       <freejoint name="cube"/>
       <geom name="cube" type="box" size="0.03 0.03 0.03" mass="0.2" rgba="0.85 0.1 0.1 1"/>
+      <site name="cube" size="0.002" rgba="0 0 0 0"/>
     </body>
     <body name="can" pos="1.5 0 0.65">
       <freejoint name="can"/>
       <geom name="can" type="cylinder" size="0.03 0.05" mass="0.2" rgba="0.1 0.3 0.9 1"/>
+      <site name="can" size="0.002" rgba="0 0 0 0"/>
     </body>
   </worldbody>
   <actuator>

@@ -1,0 +1,110 @@
+"""Object detection in the gripper camera: normalized image coordinates of visible objects.
+
+Two detectors with the same output, ``{name: (x_o, y_o, size)}`` with ``x_o`` to the
+image's right and ``y_o`` up, both in [-1, 1] over the field of view, and ``size`` the
+apparent radius in the same units:
+
+- :func:`project` (default, fast): the pinhole projection of each object's centre through
+  the camera model, kept if it is in front, inside the field of view and not hidden
+  (a ray from the camera reaches the object first), with Gaussian pixel noise;
+- :func:`segment`: colour segmentation of a rendered image (each object has its own
+  colour), the centroid of its pixels.
+
+They agree on rendered frames to within the blob-vs-centre offset (tested).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+Detections = dict[str, tuple[float, float, float]]
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    """A detectable object: its centre site, body, radius [m] and colour (RGB 0-1)."""
+
+    name: str
+    radius_m: float
+    rgb: tuple[float, float, float]
+
+
+def camera_frame(model: mujoco.MjModel, data: mujoco.MjData, cam: int
+                 ) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """Camera position, orientation (x right, y up, looking along -z), tan of half fovs."""
+    pos = data.cam_xpos[cam].copy()
+    R = data.cam_xmat[cam].reshape(3, 3).copy()
+    tan_y = math.tan(math.radians(float(model.cam_fovy[cam])) / 2)
+    aspect = 4.0 / 3.0
+    return pos, R, tan_y * aspect, tan_y
+
+
+def project(model: mujoco.MjModel, data: mujoco.MjData, cam: int,
+            objects: Sequence[ObjectSpec], rng: np.random.Generator | None = None,
+            noise: float = 0.0, exclude_body: int = -1, occlusion: bool = True,
+            aspect: float = 4.0 / 3.0) -> Detections:
+    """Project every visible object's centre into the camera (see the module docstring)."""
+    pos, R, _, tan_y = camera_frame(model, data, cam)
+    tan_x = tan_y * aspect
+    groups = np.array([1, 1, 1, 0, 1, 1], dtype=np.uint8)  # group 3: the fingers
+    out: Detections = {}
+    geomid = np.zeros(1, dtype=np.int32)
+    for obj in objects:
+        site = model.site(obj.name).id
+        p = data.site_xpos[site]
+        c = R.T @ (p - pos)
+        depth = -float(c[2])
+        if depth <= 0.02:
+            continue
+        x, y = float(c[0]) / depth / tan_x, float(c[1]) / depth / tan_y
+        if abs(x) > 1.0 or abs(y) > 1.0:
+            continue
+        if occlusion:
+            d = p - pos
+            dist = float(np.linalg.norm(d))
+            hit = mujoco.mj_ray(model, data, pos, d / dist, groups, 1, exclude_body, geomid)
+            body = int(model.geom_bodyid[geomid[0]]) if geomid[0] >= 0 else -1
+            if hit >= 0 and body != int(model.site_bodyid[site]) and hit < dist - obj.radius_m:
+                continue
+        if rng is not None and noise > 0:
+            x, y = x + float(rng.normal(0, noise)), y + float(rng.normal(0, noise))
+        out[obj.name] = (x, y, obj.radius_m / depth / tan_y)
+    return out
+
+
+def segment(image: np.ndarray, objects: Sequence[ObjectSpec], tol: float = 0.12,
+            min_pixels: int = 12) -> Detections:
+    """Detect objects by colour in an RGB image ``(H, W, 3)`` uint8 (centroid, size)."""
+    img = np.asarray(image, dtype=np.float64) / 255.0
+    h, w = img.shape[:2]
+    out: Detections = {}
+    # shading scales colours: compare chromaticity (colour / brightness) and require it lit
+    bright = img.sum(axis=2, keepdims=True)
+    chroma = img / np.maximum(bright, 1e-6)
+    for obj in objects:
+        rgb = np.asarray(obj.rgb)
+        target = rgb / rgb.sum()
+        mask = (np.abs(chroma - target).max(axis=2) < tol) & (bright[..., 0] > 0.3)
+        n = int(mask.sum())
+        if n < min_pixels:
+            continue
+        rows, cols = np.nonzero(mask)
+        x = (float(cols.mean()) + 0.5 - w / 2) / (w / 2)
+        y = -(float(rows.mean()) + 0.5 - h / 2) / (h / 2)
+        out[obj.name] = (x, y, math.sqrt(n / math.pi) / (h / 2))
+    return out
+
+
+def as_slots(detections: Mapping[str, tuple[float, float, float]], names: Sequence[str]
+             ) -> np.ndarray:
+    """``[visible, x, y, size]`` per name, in order (zeros when not seen)."""
+    out = np.zeros((len(names), 4))
+    for k, name in enumerate(names):
+        if name in detections:
+            out[k] = (1.0, *detections[name])
+    return out
