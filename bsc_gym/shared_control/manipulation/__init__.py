@@ -34,6 +34,7 @@ from .poe import (
     vee,
 )
 from .teleop import GamepadScales, gamepad_twist
+from .vision import VisionSharedController, centring_action, dynamic_angle
 
 __all__ = [
     "IRB4600_LIMITS",
@@ -46,8 +47,11 @@ __all__ = [
     "ISNAController",
     "ScrewChain",
     "UR5Lengths",
+    "VisionSharedController",
     "adjoint",
+    "centring_action",
     "damped_pinv",
+    "dynamic_angle",
     "exp_se3",
     "exp_so3",
     "gamepad_twist",
