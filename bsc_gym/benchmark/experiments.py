@@ -588,6 +588,13 @@ def ur5_surface(opts: Options) -> pathlib.Path:
     return run(opts)
 
 
+def abb_inspection(opts: Options) -> pathlib.Path:
+    """The game controller vs vision shared control on the ABB (see :mod:`.abb`)."""
+    from .abb import abb_inspection as run
+
+    return run(opts)
+
+
 EXPERIMENTS: dict[str, Callable[[Options], pathlib.Path]] = {
     "seed-6.2": seed_6_2,
     "seed-6.3": seed_6_3,
@@ -597,6 +604,7 @@ EXPERIMENTS: dict[str, Callable[[Options], pathlib.Path]] = {
     "quadrotor": quadrotor,
     "quadrotor-learning": quadrotor_learning,
     "ur5-surface": ur5_surface,
+    "abb-inspection": abb_inspection,
 }
 
 

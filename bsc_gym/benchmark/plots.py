@@ -309,3 +309,34 @@ def attitude_tracking(run: Mapping[str, Any], path: pathlib.Path) -> pathlib.Pat
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def vision_trace(run: Mapping[str, np.ndarray], path: pathlib.Path) -> pathlib.Path:
+    """Target coordinates, operator input and the dynamic angle over a run (Fig. 7.21)."""
+    plt = _plt()
+    fig, axes = plt.subplots(3, 1, figsize=(7, 5.5), sharex=True, constrained_layout=True)
+    t = run["t"]
+    axes[0].plot(t, run["xy"][:, 0], label="x_o")
+    axes[0].plot(t, run["xy"][:, 1], label="y_o")
+    axes[0].set_ylabel("target in image")
+    axes[0].legend(fontsize=8, loc="upper right")
+    labels = ("omega_x", "omega_y", "omega_z", "v_x", "v_y", "v_z")
+    u = run["u"]
+    scale = np.max(np.abs(u), axis=0)
+    for k in range(u.shape[1]):
+        if scale[k] > 0:
+            axes[1].plot(t, u[:, k] / scale[k], lw=0.8, label=labels[k])
+    axes[1].set_ylabel("operator input (normalized)")
+    axes[1].legend(fontsize=7, loc="upper right", ncol=3)
+    axes[2].plot(t, run["theta"], color="k", lw=1.0, label="dynamic angle")
+    axes[2].axhline(10.0, color="C3", ls="--", lw=0.8, label="theta* = 10 deg")
+    on = run["assisting"].astype(float)
+    axes[2].fill_between(t, 0, 180 * on, color="C2", alpha=0.15, step="mid",
+                         label="assisting")
+    axes[2].set_ylim(0, 180)
+    axes[2].set_ylabel("theta [deg]")
+    axes[2].set_xlabel("time [s]")
+    axes[2].legend(fontsize=8, loc="upper right")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -28,8 +28,11 @@ from ..wrappers import BlendedSharedControl
 
 #: Assistance conditions: how the operator's input reaches the env (``isna`` and
 #: ``gamepad``: the manipulator interfaces of §7.2, for the UR5 tasks).
-CONDITIONS = ("manual", "bsc", "bsc_sa", "bsc_noca", "isna", "gamepad")
-INTERFACE_CONDITIONS = ("isna", "gamepad")
+CONDITIONS = ("manual", "bsc", "bsc_sa", "bsc_noca", "isna", "gamepad", "vision")
+INTERFACE_CONDITIONS = ("isna", "gamepad", "vision")
+#: Game-controller speeds per env (Sigma of (7.21)): the IRB 4600 works at arm's length.
+GAMEPAD_SCALES = {"bsc/ABBTrophyInspection-v0": {"rotation_rad_s": 0.5,
+                                                 "translation_m_s": 0.1}}
 LB_PER_KG = 2.2046226218
 
 
@@ -60,6 +63,12 @@ class OperatorSpec:
         """The operator this spec names (``interface``: the device it holds, UR5 tasks)."""
         extra = dict(self.overrides)
         op: Any
+        if self.task == "abb_inspection":
+            from ..human_models.camera_operator import camera_novices, make_camera_operator
+
+            if self.population_seed is not None:
+                return camera_novices(self.index + 1, self.population_seed, dt=dt)[self.index]
+            return make_camera_operator(self.preset, dt=dt, **extra)
         if self.task == "ur5_surface":
             from ..human_models.surface_operator import make_surface_operator, surface_novices
 
@@ -100,6 +109,7 @@ class RunSpec:
         controller: ``BSCConfig`` overrides, as ``(name, value)`` pairs.
         max_episode_steps: overrides the registry's limit.
         record_transitions: keep the learned transition matrices in ``extras_json``.
+        options: extra ``reset(options=...)`` entries, as ``(name, value)`` pairs.
     """
 
     experiment: str
@@ -114,6 +124,7 @@ class RunSpec:
     controller: tuple[tuple[str, Any], ...] = ()
     max_episode_steps: int | None = None
     record_transitions: bool = False
+    options: tuple[tuple[str, Any], ...] = ()
 
     def __post_init__(self) -> None:
         if self.condition not in CONDITIONS:
@@ -175,10 +186,14 @@ def make_env(spec: RunSpec) -> gym.Env:
         from ..wrappers import HybridForceMotion
 
         return HybridForceMotion(env)
-    if spec.condition == "gamepad":
-        from ..wrappers import GameControllerInterface
+    if spec.condition in ("gamepad", "vision"):
+        from ..shared_control.manipulation import GamepadScales
+        from ..wrappers import GameControllerInterface, VisionSharedControl
 
-        return GameControllerInterface(env)
+        scales = GamepadScales(**GAMEPAD_SCALES.get(spec.env_id, {}))
+        if spec.condition == "vision":
+            return VisionSharedControl(env, scales=scales)
+        return GameControllerInterface(env, scales=scales)
     assert spec.model_path is not None
     model = SubgoalModel.load_json(spec.model_path)
     return BlendedSharedControl(env, model, config=spec.controller_config())
@@ -195,8 +210,11 @@ def execute(spec: RunSpec) -> pd.DataFrame:
     def on_step(obs: Any, action: Any, info: dict[str, Any]) -> None:
         if "authority" in info:
             authority.append(float(info["authority"]))
+        elif "assisting" in info:  # vision shared control: the share of steps it assists
+            authority.append(float(bool(info["assisting"])))
 
-    run = run_operator(env, operator, cycles=spec.cycles, seed=spec.seed, on_step=on_step)
+    run = run_operator(env, operator, cycles=spec.cycles, seed=spec.seed, on_step=on_step,
+                       options=dict(spec.options))
     m = run.metrics
     extras: dict[str, Any] = {}
     if spec.record_transitions and isinstance(env, BlendedSharedControl):

@@ -57,14 +57,15 @@ def run_operator(
     seed: int,
     max_steps: int | None = None,
     on_step: Callable[[np.ndarray, np.ndarray, dict[str, Any]], None] | None = None,
+    options: dict[str, Any] | None = None,
 ) -> OperatorRun:
-    """Reset ``env`` (seed, ``options={"cycles": cycles}``) and let ``operator`` drive it.
+    """Reset ``env`` (seed, ``options={"cycles": cycles, **options}``); ``operator`` drives.
 
     The operator gets its own seed derived from ``seed``, and the env's ``plan`` (it is
     a human model). Stops when the episode terminates or truncates, or at ``max_steps``.
     """
     check_int("cycles", cycles, low=1)
-    obs, info = env.reset(seed=seed, options={"cycles": cycles})
+    obs, info = env.reset(seed=seed, options={"cycles": cycles, **(options or {})})
     operator.reset(seed=int(np.random.SeedSequence(seed).generate_state(1)[0]),
                    plan=_plan_source(env))
     ts, qs, us, events, observations, rewards = [], [], [], [], [obs], []

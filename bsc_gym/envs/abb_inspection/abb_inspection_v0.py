@@ -82,6 +82,7 @@ class ABBTrophyInspectionEnv(TaskEnv):
 
     ## Info
     ``q, qd, t, command, clipped``, ``detections`` (``{name: (x_o, y_o, size)}``),
+    ``camera_pos`` / ``camera_R`` (the camera frame from the joints),
     ``events`` (``centred``, ``inspected``, ``grasped``, ``dropped``,
     ``cycle_complete``) and ``metrics`` (``centring_error_rms`` from the first centring
     (1.0 while the target is out of view), ``path_error_m`` while inspecting,
@@ -229,6 +230,8 @@ class ABBTrophyInspectionEnv(TaskEnv):
               clipped: int) -> dict[str, Any]:
         info = super()._info(state, events, terms, clipped)
         info["detections"] = dict(state.sensors["detections"])
+        info["camera_pos"] = state.sensors["tip"].copy()  # the robot's own FK of q
+        info["camera_R"] = state.sensors["R"].copy()
         return info
 
     def plan(self) -> InspectionPlan:

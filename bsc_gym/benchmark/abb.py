@@ -1,0 +1,147 @@
+"""``bsc-gym bench abb-inspection``: the game controller vs vision shared control (§7.3).
+
+Skilled and novice operators, seeing only the gripper camera, centre the tennis ball,
+follow its marked inspection path and grasp it, with one to three objects in view
+(the ball and distractors), each with the plain game controller of (7.20) and with
+Algorithm 6's vision shared control on the same table; completion time, centring error,
+grasp success and correct-target rate, paired per operator and object count.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..human_models.recording import run_operator
+from . import plots
+from .experiments import Options, defaults, fmt, stats_lines, write_report
+from .protocol import OperatorSpec, RunSpec, make_env
+from .runner import run_all
+from .store import ResultStore
+
+ENV_ID = "bsc/ABBTrophyInspection-v0"
+CONDITIONS = ("gamepad", "vision")
+SCENES = {1: ("ball",), 2: ("ball", "cube"), 3: ("ball", "cube", "can")}
+METRICS = (("time_to_grasp_s", "time to grasp [s]"),
+           ("centring_error_rms", "centring error RMS"),
+           ("path_error_mm", "path error [mm]"),
+           ("grasp_success", "grasp success"),
+           ("assisted_share", "share of steps assisted"))
+
+
+def specs_for(opts: Options) -> list[RunSpec]:
+    """Every operator x object count x condition, the same table for both conditions."""
+    out = []
+    for i in range(opts.n_operators):
+        for group, op in (("skilled", OperatorSpec(preset="skilled", task="abb_inspection")),
+                          ("novice", OperatorSpec(population_seed=opts.seed_base, index=i,
+                                                  task="abb_inspection"))):
+            for n_obj, objects in SCENES.items():
+                for cond in CONDITIONS:
+                    out.append(RunSpec(
+                        experiment="abb-inspection", condition=cond,
+                        stage=f"{group}:{n_obj}", operator=op,
+                        seed=opts.seed_base + 800 + 10 * i + n_obj, cycles=1, env_id=ENV_ID,
+                        options=(("objects", objects), ("target", "ball"))))
+    return out
+
+
+def per_run(rows: pd.DataFrame) -> pd.DataFrame:
+    """One row per run with its group, object count and metrics."""
+    runs = rows.drop_duplicates("run_id").copy()
+    metrics = pd.DataFrame([json.loads(m) for m in runs["metrics_json"]], index=runs.index)
+    out = pd.concat([runs[["stage", "condition", "operator_id", "seed", "mean_authority"]],
+                     metrics], axis=1)
+    out[["group", "objects"]] = out["stage"].str.split(":", expand=True)
+    out["objects"] = out["objects"].astype(int)
+    out["assisted_share"] = out["mean_authority"]
+    out["path_error_mm"] = 1000 * pd.to_numeric(out["path_error_m"], errors="coerce")
+    out["subject"] = np.where(out["group"] == "skilled", "skilled@" + out["seed"].astype(str),
+                              out["operator_id"] + "@" + out["objects"].astype(str))
+    for col, _ in METRICS:
+        out[col] = pd.to_numeric(out[col], errors="coerce")
+    out["correct_target"] = pd.to_numeric(out["correct_target"], errors="coerce")
+    return out
+
+
+def trace(spec: RunSpec) -> dict[str, np.ndarray]:
+    """Target detection, operator input and dynamic angle over one run (Fig. 7.21)."""
+    env = make_env(spec)
+    op = spec.operator.build(float(env.unwrapped.dt), spec.condition)  # type: ignore
+    t, xy, u, theta, assist = [], [], [], [], []
+
+    def on_step(obs: Any, action: Any, info: dict[str, Any]) -> None:
+        t.append(float(info["t"]))
+        d = info["detections"].get("ball")
+        xy.append((d[0], d[1]) if d is not None else (np.nan, np.nan))
+        u.append(np.asarray(info.get("u_h", np.zeros(6)), dtype=np.float64))
+        th = info.get("theta")
+        theta.append(math.degrees(th) if th is not None else np.nan)
+        assist.append(bool(info.get("assisting", False)))
+
+    run_operator(env, op, cycles=1, seed=spec.seed, on_step=on_step, options=dict(spec.options))
+    env.close()
+    return {"t": np.array(t), "xy": np.array(xy), "u": np.array(u), "theta": np.array(theta),
+            "assisting": np.array(assist)}
+
+
+def abb_inspection(opts: Options) -> pathlib.Path:
+    """Skilled and novice operators, game controller vs vision shared control, 1-3 objects."""
+    opts = defaults(opts, 6, 1)
+    specs = specs_for(opts)
+    store = ResultStore(opts.out)
+    run_all(specs, store, backend=opts.backend, n_jobs=opts.jobs, address=opts.address,
+            progress=opts.progress)
+    rows = store.load()
+    runs = per_run(rows[rows["run_id"].isin({s.run_id for s in specs})])
+    runs.to_csv(opts.out / "per_run.csv", index=False)
+    table = []
+    for group in ("skilled", "novice"):
+        for n_obj in SCENES:
+            for cond in CONDITIONS:
+                sub = runs[(runs["group"] == group) & (runs["objects"] == n_obj)
+                           & (runs["condition"] == cond)]
+                row: dict[str, Any] = {"group": group, "objects": n_obj, "condition": cond,
+                                       "n": len(sub)}
+                for col, _ in METRICS:
+                    row[col] = float(sub[col].mean())
+                row["correct_target"] = float(sub["correct_target"].mean())
+                table.append(row)
+    summary = pd.DataFrame(table)
+    summary.to_csv(opts.out / "summary.csv", index=False)
+    head = " | ".join(lab for _, lab in METRICS)
+    lines = ["# abb-inspection: game controller vs vision shared control (§7.3)", "",
+             f"{opts.n_operators} runs of the skilled operator and {opts.n_operators} "
+             "synthetic novices centre the tennis ball in the gripper camera, follow its "
+             "marked path (15 cm right, 12 cm up) and grasp it, with 1, 2 or 3 objects in "
+             "view, each with the plain game controller and with vision shared control "
+             "(Algorithm 6, theta* = 10 deg) on the same table. Means:", "",
+             f"| group | objects | condition | n | {head} | correct target |",
+             "|---|---|---|---|" + "---|" * (len(METRICS) + 1)]
+    for _, r in summary.iterrows():
+        cells = [fmt(r[col]) for col, _ in METRICS] + [fmt(r["correct_target"])]
+        lines.append(f"| {r['group']} | {r['objects']} | {r['condition']} | {r['n']} | "
+                     + " | ".join(cells) + " |")
+    for group in ("skilled", "novice"):
+        sub = runs[runs["group"] == group]
+        per_op = sub.assign(operator_id=sub["subject"])
+        lines += ["", f"Paired, {group}, all object counts (game controller -> vision "
+                  "shared control):", ""]
+        lines += stats_lines(per_op, "gamepad", "vision", METRICS[:3])
+    example = next(s for s in specs if s.condition == "vision" and s.stage == "novice:3")
+    fig = plots.vision_trace(trace(example), opts.out / "fig_7_21_vision.png")
+    lines += ["", "Dissertation (Fig. 7.21): one operator; the automation took over the "
+              "orientation once the dynamic angle fell below 10 deg and kept the ball "
+              "centred while the operator translated.", "", f"![Fig. 7.21]({fig.name})", "",
+              "## Provenance",
+              f"- env `{ENV_ID}`; tables and novices from evaluation seeds {opts.seed_base}+; "
+              "operator traits from `human_models/camera_operator.py` (literature ranges, "
+              "not tuned on these runs)",
+              "- `VisionSharedControl(theta_star=10 deg, kp=1.0)`; game-controller speeds "
+              "0.5 rad/s and 0.1 m/s in both conditions"]
+    return write_report(opts, lines)
