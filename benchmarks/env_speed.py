@@ -12,8 +12,9 @@ soil model cuts, pours and relaxes as in real use. Reported:
   recent changes, so it follows the disturbed area (in cells), not the container's size;
 - for bsc/QuadrotorAcrobatics-v0 (replaying a skilled pilot's laps) and
   bsc/UR5SurfaceTracking-v0 / bsc/UR5MaterialHandling-v0 (replaying a skilled operator's
-  ISNA run, and a scripted pick-and-place): steps/s, real-time factor and the same ratio
-  to raw physics.
+  ISNA run, and a scripted pick-and-place) and bsc/ABBTrophyInspection-v0 (a skilled
+  operator's game-controller run): steps/s, real-time factor and the same ratio to raw
+  physics.
 """
 
 from __future__ import annotations
@@ -25,13 +26,13 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from bsc_gym.envs import arm as arm_world
 from bsc_gym.envs.excavator import ExcavatorConfig, ExcavatorTrenchLoadEnv, world_mujoco
 from bsc_gym.envs.excavator.scripted import follow_plan
 from bsc_gym.envs.excavator.soil import SoilGrid
 from bsc_gym.envs.quadrotor import QuadrotorAcrobaticsEnv
 from bsc_gym.envs.quadrotor import world_mujoco as quad_world
 from bsc_gym.envs.ur5_surface import UR5MaterialHandlingEnv, UR5SurfaceTrackingEnv
-from bsc_gym.envs.ur5_surface import world_mujoco as ur5_world
 from bsc_gym.human_models import make_operator, run_operator
 
 SOIL_METHODS = ("depth_at", "cut", "deposit", "relax")
@@ -167,7 +168,34 @@ def main(argv: list[str] | None = None) -> int:
               f"of the grid")
     quadrotor(args.repeats)
     ur5(args.repeats)
+    abb(args.repeats)
     return 0
+
+
+def abb(repeats: int) -> None:
+    """The ABB inspection env: a skilled operator's joint commands, replayed."""
+    import gymnasium as gym
+
+    from bsc_gym.envs.abb_inspection import ABBTrophyInspectionEnv
+    from bsc_gym.human_models.camera_operator import make_camera_operator
+    from bsc_gym.wrappers import GameControllerInterface
+
+    wrapped = GameControllerInterface(gym.make("bsc/ABBTrophyInspection-v0"))
+    op = make_camera_operator("skilled", dt=wrapped.unwrapped.dt)
+    options = {"objects": ("ball", "cube", "can")}
+    obs, info = wrapped.reset(seed=0, options=options)
+    op.reset(seed=0, plan=wrapped.unwrapped.plan())
+    commands: list[np.ndarray] = []
+    for _ in range(1500):
+        obs, _, term, trunc, info = wrapped.step(op.act(obs, info))
+        commands.append(np.asarray(info["command"], dtype=np.float64))
+        if term or trunc:
+            break
+    env = ABBTrophyInspectionEnv()
+    original = env.reset
+    env.reset = lambda **kw: original(seed=kw.get("seed"), options=options)  # type: ignore
+    timed_replay("ABB inspection (a skilled game-controller run, 3 objects)", env,
+                 np.array(commands), arm_world, repeats)
 
 
 def timed_replay(label: str, env: Any, actions: np.ndarray, module: Any, repeats: int) -> None:
@@ -205,11 +233,11 @@ def ur5(repeats: int) -> None:
         if term or trunc:
             break
     timed_replay("UR5 surface tracking (a skilled ISNA run)", UR5SurfaceTrackingEnv(),
-                 np.array(commands), ur5_world, repeats)
+                 np.array(commands), arm_world, repeats)
     rng = np.random.default_rng(0)
     moves = np.concatenate([0.05 * rng.standard_normal((1500, 6)), -np.ones((1500, 1))], axis=1)
     timed_replay("UR5 material handling (small random joint moves)", UR5MaterialHandlingEnv(),
-                 np.clip(moves, -1, 1), ur5_world, repeats)
+                 np.clip(moves, -1, 1), arm_world, repeats)
 
 
 def quadrotor(repeats: int) -> None:

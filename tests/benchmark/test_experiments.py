@@ -97,3 +97,18 @@ def test_ur5_surface_benchmark_smoke_from_the_cli(tmp_path):
     assert "Paired, novice" in report and "Fig. 7.7" in report
     for fig in ("fig_7_7a_force.png", "fig_7_7b_lines.png", "fig_7_11_orientation.png"):
         assert (tmp_path / fig).stat().st_size > 10_000
+
+
+def test_abb_inspection_benchmark_smoke_from_the_cli(tmp_path):
+    args = ["bench", "abb-inspection", "--out", str(tmp_path), "--operators", "1",
+            "--backend", "sequential", "--quiet"]
+    assert main(args) == 0
+    summary = pd.read_csv(tmp_path / "summary.csv")
+    assert len(summary) == 12 and set(summary["condition"]) == {"gamepad", "vision"}
+    assert set(summary["objects"]) == {1, 2, 3}
+    vision = summary[summary["condition"] == "vision"]
+    assert (vision["assisted_share"] > 0).all()
+    assert (summary[summary["condition"] == "gamepad"]["assisted_share"] == 0).all()
+    report = (tmp_path / "report.md").read_text()
+    assert "Paired, novice" in report and "Fig. 7.21" in report
+    assert (tmp_path / "fig_7_21_vision.png").stat().st_size > 10_000
