@@ -61,6 +61,18 @@ def test_ur5_table_is_what_its_benchmark_writes(tmp_path):
         assert phrase in report
 
 
+@pytest.mark.slow
+def test_abb_table_is_what_its_benchmark_writes(tmp_path):
+    """The README's ABB table is exactly the one ``bsc-gym bench abb-inspection`` writes."""
+    from bsc_gym.cli import main
+
+    assert main(["bench", "abb-inspection", "--out", str(tmp_path), "--quiet"]) == 0
+    report = (tmp_path / "report.md").read_text()
+    assert table("abb-table") in report
+    for phrase in ("-3.7 (", "-12.0 (", "| 0.016 |"):
+        assert phrase in report
+
+
 def test_commands_are_single_lines_with_installs():
     main, tests = block("main-command").strip(), block("test-command").strip()
     assert "\n" not in main and "\n" not in tests
