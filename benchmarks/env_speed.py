@@ -245,20 +245,7 @@ def quadrotor(repeats: int) -> None:
     env = QuadrotorAcrobaticsEnv()
     pilot = make_operator("skilled", task="quadrotor", dt=env.dt)
     actions = run_operator(env, pilot, cycles=2, seed=0).u
-    best_env, best_phys = float("inf"), float("inf")
-    for _ in range(repeats):
-        with PhysicsTimer(quad_world) as physics:
-            total = replay(env, actions)
-        if total < best_env:
-            best_env, best_phys = total, physics.seconds
-    steps = len(actions)
-    per_step = best_env / steps
-    print(f"quadrotor: {steps} steps of a skilled pilot's 2 laps, control "
-          f"{1 / env.dt:.0f} Hz, {env.frame_skip} substeps of "
-          f"{env.model.opt.timestep * 1e3:.0f} ms: env.step {per_step * 1e6:.0f} us -> "
-          f"{1 / per_step:.0f} steps/s, real-time factor {env.dt / per_step:.0f}x; raw "
-          f"physics {best_phys / steps * 1e6:.0f} us -> env.step is "
-          f"{best_env / best_phys:.2f}x its raw physics (aim <= 1.3x)")
+    timed_replay("quadrotor (a skilled pilot's 2 laps)", env, actions, quad_world, repeats)
 
 
 if __name__ == "__main__":

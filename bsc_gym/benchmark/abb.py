@@ -19,10 +19,8 @@ import pandas as pd
 
 from ..human_models.recording import run_operator
 from . import plots
-from .experiments import Options, defaults, fmt, stats_lines, write_report
+from .experiments import Options, defaults, fmt, run_specs, stats_lines, write_report
 from .protocol import OperatorSpec, RunSpec, make_env
-from .runner import run_all
-from .store import ResultStore
 
 ENV_ID = "bsc/ABBTrophyInspection-v0"
 CONDITIONS = ("gamepad", "vision")
@@ -94,11 +92,8 @@ def abb_inspection(opts: Options) -> pathlib.Path:
     """Skilled and novice operators, game controller vs vision shared control, 1-3 objects."""
     opts = defaults(opts, 6, 1)
     specs = specs_for(opts)
-    store = ResultStore(opts.out)
-    run_all(specs, store, backend=opts.backend, n_jobs=opts.jobs, address=opts.address,
-            progress=opts.progress)
-    rows = store.load()
-    runs = per_run(rows[rows["run_id"].isin({s.run_id for s in specs})])
+    rows = run_specs(opts, specs)
+    runs = per_run(rows)
     runs.to_csv(opts.out / "per_run.csv", index=False)
     table = []
     for group in ("skilled", "novice"):

@@ -105,6 +105,15 @@ def learned_model(opts: Options, name: str, *, cycles: int = 3,
     return model_path
 
 
+def run_specs(opts: Options, specs: list[RunSpec]) -> pd.DataFrame:
+    """Run (or resume) ``specs`` into the output folder's store; their stored rows."""
+    store = ResultStore(opts.out)
+    run_all(specs, store, backend=opts.backend, n_jobs=opts.jobs, address=opts.address,
+            progress=opts.progress)
+    rows = store.load()
+    return rows[rows["run_id"].isin({s.run_id for s in specs})]
+
+
 def fresh_plan(seed: int) -> Any:
     """The task's plan on a fresh trench (for naming and scoring learned subgoals)."""
     env = gym.make(ENV_ID)

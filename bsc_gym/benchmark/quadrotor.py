@@ -24,11 +24,18 @@ from ..human_models.handheld import handheld_demonstration
 from ..shared_control import BSCConfig, Demonstration, SubgoalModel, learn_subgoals
 from ..shared_control.learning import command_levels, mcv, normalize_commands
 from . import plots
-from .experiments import Options, defaults, fmt, population, provenance, stats_lines, write_report
+from .experiments import (
+    Options,
+    defaults,
+    fmt,
+    population,
+    provenance,
+    run_specs,
+    stats_lines,
+    write_report,
+)
 from .protocol import RunSpec
-from .runner import run_all
 from .stats import mcnemar_exact, mean_ci
-from .store import ResultStore
 
 ENV_ID = "bsc/QuadrotorAcrobatics-v0"
 #: Learning parameters, fixed a priori on synthetic hand-held demonstrations (seeds 0-19,
@@ -217,11 +224,7 @@ def quadrotor(opts: Options) -> pathlib.Path:
                 env_id=ENV_ID, model_path=None if cond == "manual" else str(model_path),
                 controller=(("whole_turns", WHOLE_TURNS),),
                 max_episode_steps=4000 * opts.n_cycles))
-    store = ResultStore(opts.out)
-    run_all(specs, store, backend=opts.backend, n_jobs=opts.jobs, address=opts.address,
-            progress=opts.progress)
-    rows = store.load()
-    rows = rows[rows["run_id"].isin({s.run_id for s in specs})]
+    rows = run_specs(opts, specs)
     per_op = per_operator(rows)
     per_op.to_csv(opts.out / "per_operator.csv", index=False)
     summary = []

@@ -20,10 +20,8 @@ import pandas as pd
 
 from ..human_models.recording import run_operator
 from . import plots
-from .experiments import Options, defaults, fmt, stats_lines, write_report
+from .experiments import Options, defaults, fmt, run_specs, stats_lines, write_report
 from .protocol import OperatorSpec, RunSpec, make_env
-from .runner import run_all
-from .store import ResultStore
 
 ENV_ID = "bsc/UR5SurfaceTracking-v0"
 INTERFACES = ("gamepad", "isna")
@@ -95,11 +93,8 @@ def ur5_surface(opts: Options) -> pathlib.Path:
     """Skilled and novice operators, ISNA joystick vs game controller, paired."""
     opts = defaults(opts, 8, 1)
     specs = specs_for(opts)
-    store = ResultStore(opts.out)
-    run_all(specs, store, backend=opts.backend, n_jobs=opts.jobs, address=opts.address,
-            progress=opts.progress)
-    rows = store.load()
-    runs = per_run(rows[rows["run_id"].isin({s.run_id for s in specs})])
+    rows = run_specs(opts, specs)
+    runs = per_run(rows)
     runs.to_csv(opts.out / "per_run.csv", index=False)
     summary = []
     for group in ("skilled", "novice"):
