@@ -1,0 +1,83 @@
+"""Speed work on the excavator leaves its trajectories bit-identical (issue #18).
+
+The golden digests in ``data/excavator_golden_digests.json`` were computed with the
+code BEFORE the issue-#18 optimizations (commit ``faa05bd`` plus the fingerprint lines
+of ``benchmarks/rollout_fingerprint.py``), by ``fingerprint(id, 300)`` (seeded random
+actions) and ``scripted_fingerprint(id, 1)`` (one scripted dig-and-dump cycle: the soil
+is cut, poured into the truck and relaxed) of that script, for both excavator ids. A
+digest that stops matching means a behaviour change: find it, do not regenerate the file.
+The file may be updated only together with a version bump (``bsc_gym.__version__``)
+that announces changed trajectories; the test checks the version it was made for.
+"""
+
+import importlib.util
+import json
+import pathlib
+import warnings
+
+import pytest
+
+import bsc_gym
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+GOLDEN = json.loads((pathlib.Path(__file__).parent / "data" /
+                     "excavator_golden_digests.json").read_text())
+IDS = ("bsc/ExcavatorTrenchLoad-v0", "bsc/ExcavatorTrenchLoad-v1")
+
+
+def _fingerprints():
+    spec = importlib.util.spec_from_file_location(
+        "rollout_fingerprint", ROOT / "benchmarks" / "rollout_fingerprint.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+FP = _fingerprints()
+
+
+def test_golden_is_for_this_version():
+    assert GOLDEN["version"] == bsc_gym.__version__, (
+        "the golden digests were made for another version: regenerate them only with a "
+        "version bump that announces changed trajectories")
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_random_rollout_matches_golden(env_id):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        first = FP.fingerprint(env_id, 300)
+        second = FP.fingerprint(env_id, 300)
+    assert first == second, "two seeded rollouts disagree"
+    assert first == GOLDEN["random_300"][env_id]
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_scripted_cycle_matches_golden(env_id):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        first = FP.scripted_fingerprint(env_id, 1)
+        second = FP.scripted_fingerprint(env_id, 1)
+    assert first == second, "two seeded scripted cycles disagree"
+    assert first == GOLDEN["scripted_1"][env_id]
+
+
+def test_scripted_cycle_exercises_the_soil():
+    """The scripted digest covers cutting, pouring into the truck and relaxation."""
+    import gymnasium as gym
+
+    from bsc_gym.envs.excavator.scripted import follow_plan
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        env = gym.make("bsc/ExcavatorTrenchLoad-v0")
+    env.reset(seed=7)
+    events: set[str] = set()
+    relaxed = []
+    info, _ = follow_plan(env, 1, on_step=lambda i: (events.update(i["events"]),
+                                                      relaxed.append(
+                                                          env.unwrapped.world.soil.cells_relaxed)))
+    env.close()
+    assert {"dig", "dump", "cycle_complete"} <= events
+    assert info["metrics"]["truck_load_kg"] > 0.1
+    assert max(relaxed) > 0
