@@ -233,13 +233,20 @@ def _ur5_handling(steps: int) -> str:
 
 
 def _blended(mode: str, steps: int) -> str:
+    """A skilled operator's actions through the wrapper; the model: the plan's subgoals.
+
+    (A model from the plan, not from learning, so that the digest follows the wrapper
+    and the env only; the wrapper itself never sees the plan.)
+    """
     from bsc_gym.human_models import make_operator, record_demonstration
-    from bsc_gym.shared_control import learn_subgoals
+    from bsc_gym.shared_control import SubgoalModel
     from bsc_gym.wrappers import BlendedSharedControl
 
     env_id = "bsc/ExcavatorTrenchLoad-v0"
-    demo = record_demonstration(gym.make(env_id), make_operator("skilled"), 1, seed=7)
-    model = learn_subgoals(demo, window=10, gamma=0.3, min_size=5)
+    source = gym.make(env_id)
+    demo = record_demonstration(source, make_operator("skilled"), 1, seed=7)
+    model = SubgoalModel.from_means(source.unwrapped.plan().q_norm, spread=0.05)
+    source.close()
     env = BlendedSharedControl(gym.make(env_id), model, mode=mode)
     d = Digest(env)
     env.reset(seed=7)
