@@ -14,6 +14,13 @@ variance for small clusters (the Occam factor) lets duplicate sub-clusters of on
 subgoal merge within tens of sweeps, where the plug-in form drifts toward a merge only
 slowly (1000 points in 7 groups: 7 clusters after 50 sweeps vs 9; see the tests).
 
+The sweeps run as one compiled loop (:mod:`.bnpc_kernel`, numba) that makes the same
+assignments as the per-point numpy formulation of :func:`crp_log_weights` (checked against
+it in ``tests/shared_control/test_bnpc_kernel.py``): 1,000 4-D points x 50 sweeps take
+~35 ms CPU instead of 1.7 s, about sklearn's variational DP-GMM on the same points
+(``benchmarks/algorithms_speed.py``); the first call on a fresh machine compiles it
+(~1.2 s CPU, cached afterwards).
+
 Choosing ``sigma``: two groups of points merge when their distance is below roughly
 ``sigma * sqrt(2 ln(n * (2 pi sigma²)^(-m/2) / (alpha * 0.1)))`` — about ``5-6 sigma`` for
 4-D data, tens of points per cluster and ``alpha ~ 1``. The default ``sigma = 0.05``
@@ -119,52 +126,24 @@ def bnpc_to(
     check_choice("predictive", predictive, ("seed", "conjugate"))
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
 
+    x = np.ascontiguousarray(x, dtype=np.float64)
     n_pts, m = x.shape
     s2 = float(sigma) ** 2
     log_new = new_cluster_log_weight(x, float(alpha), s2, predictive)
     z = np.arange(n_pts)  # cluster slot of each point; slots 0..k-1 are the live clusters
     counts = np.ones(n_pts)
     sums = x.copy()
-    k = n_pts
-    n_clusters: list[int] = []
-    n_changed: list[int] = []
+    from .bnpc_kernel import gibbs_sweeps  # numba: imported only by those who learn
+
     sample = mode == "sample"
-    for _ in range(int(iterations)):
-        changed = 0
-        for i in range(n_pts):
-            xi = x[i]
-            c = z[i]
-            counts[c] -= 1.0
-            sums[c] -= xi
-            if counts[c] == 0.0:  # cluster died: move the last live slot into its place
-                k -= 1
-                if c != k:
-                    counts[c] = counts[k]
-                    sums[c] = sums[k]
-                    z[z == k] = c
-                counts[k] = 0.0
-                sums[k] = 0.0
-                old = -1
-            else:
-                old = c
-            log_p = crp_log_weights(xi, counts[:k], sums[:k], log_new[i], s2, predictive)
-            if sample:
-                w = np.exp(log_p - log_p.max())
-                cum = np.cumsum(w)
-                j = int(np.searchsorted(cum, rng.random() * cum[-1], side="right"))
-                j = min(j, k)
-            else:
-                j = int(np.argmax(log_p))
-            opened = j == k
-            if opened:
-                k += 1
-            counts[j] += 1.0
-            sums[j] += xi
-            z[i] = j
-            if (old == -1 and not opened) or (old != -1 and j != old):
-                changed += 1
-        n_clusters.append(int(k))
-        n_changed.append(changed)
+    # One uniform per point and sweep, drawn up front in the order the sweeps use them.
+    uniforms = rng.random(n_pts * int(iterations)) if sample else np.empty(0)
+    per_sweep_k = np.empty(int(iterations), dtype=np.int64)
+    per_sweep_changed = np.empty(int(iterations), dtype=np.int64)
+    k = int(gibbs_sweeps(x, log_new, z, counts, sums, n_pts, s2, predictive == "conjugate",
+                         sample, uniforms, int(iterations), per_sweep_k, per_sweep_changed))
+    n_clusters = [int(v) for v in per_sweep_k]
+    n_changed = [int(v) for v in per_sweep_changed]
 
     # Finalization: drop small clusters, order by earliest member time (2.10).
     sizes = np.bincount(z, minlength=k)[:k]
