@@ -17,6 +17,7 @@ it needs (:attr:`Task.required_sensors`, :attr:`Task.required_capabilities`) and
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -83,6 +84,14 @@ class DofSet:
 
     def __len__(self) -> int:
         return len(self.dofs)
+
+    def affine(self) -> tuple[list[float], list[float], list[float]]:
+        """``(mid, half, max_rate)`` as float lists, for scalar per-step code.
+
+        ``(q[i] - mid[i]) / half[i]`` and ``qd[i] / max_rate[i]`` on floats give the very
+        values (IEEE double) of :meth:`normalize` and :meth:`normalize_rate`.
+        """
+        return self._mid.tolist(), self._half.tolist(), self.max_rate.tolist()
 
     def normalize(self, q: FloatArray) -> FloatArray:
         """Physical positions -> [-1, 1] over the limits."""
@@ -318,24 +327,69 @@ def check_action(action: Any, space: gym.spaces.Box) -> tuple[FloatArray, int]:
         ValueError: for a non-numeric dtype (strings, complex, objects), a wrong shape
             or NaN/inf, naming the value and what was expected.
     """
-    arr = action if isinstance(action, np.ndarray) else None
-    if arr is None:
-        try:
-            arr = np.asarray(action)
-        except (TypeError, ValueError) as exc:
-            raise ConfigError(f"action: expected a numeric array of shape {space.shape}, "
-                              f"got {action!r}") from exc
-    if arr.dtype.kind not in "biuf":
-        raise ConfigError(f"action: expected a real numeric array (bool, int or float) of "
-                          f"shape {space.shape}, got dtype {arr.dtype} ({action!r})")
-    if arr.shape != space.shape:
-        raise ConfigError(f"action: expected shape {space.shape}, got {arr.shape} ({action!r})")
-    arr = arr.astype(np.float64, copy=False)
-    if not np.isfinite(arr).all():
-        raise ConfigError(f"action: expected finite values in [{space.low.min()}, "
-                          f"{space.high.max()}], got {arr}")
-    clipped = np.minimum(np.maximum(arr, space.low), space.high)  # np.clip, less overhead
-    return clipped, int(np.count_nonzero(clipped != arr))
+    return ActionCheck(space)(action)
+
+
+#: Largest action size that :class:`ActionCheck` clips with scalar code (numpy above).
+_SCALAR_SIZE = 16
+
+
+class ActionCheck:
+    """:func:`check_action` for one Box space, its bounds read once (the per-step path).
+
+    A real (bool, int, float) array of the right shape is checked and clipped with
+    scalar code on its elements (for a few axes that is ~3x cheaper than the numpy
+    idiom); the result is the same float64 array, bit for bit, as
+    ``np.minimum(np.maximum(a, low), high)``. Anything else, and any failure, takes the
+    general path, which raises the documented error.
+    """
+
+    def __init__(self, space: gym.spaces.Box) -> None:
+        self.space = space
+        self._shape = space.shape
+        self._low = space.low.astype(np.float64).ravel().tolist()
+        self._high = space.high.astype(np.float64).ravel().tolist()
+        self._fast = len(space.shape) == 1 and space.shape[0] <= _SCALAR_SIZE
+
+    def __call__(self, action: Any) -> tuple[FloatArray, int]:
+        """``(clipped float64 action, number of clipped components)``; see :func:`check_action`."""
+        if (self._fast and type(action) is np.ndarray and action.shape == self._shape
+                and action.dtype.kind in "biuf"):
+            out: list[float] = []
+            clipped = 0
+            for v, lo, hi in zip(action.tolist(), self._low, self._high, strict=True):
+                if not -math.inf < v < math.inf:
+                    break  # NaN or inf: the general path raises
+                if v < lo:
+                    v, clipped = lo, clipped + 1
+                elif v > hi:
+                    v, clipped = hi, clipped + 1
+                out.append(v)
+            else:
+                return np.array(out, dtype=np.float64), clipped
+        return self._general(action)
+
+    def _general(self, action: Any) -> tuple[FloatArray, int]:
+        space = self.space
+        arr = action if isinstance(action, np.ndarray) else None
+        if arr is None:
+            try:
+                arr = np.asarray(action)
+            except (TypeError, ValueError) as exc:
+                raise ConfigError(f"action: expected a numeric array of shape {space.shape}, "
+                                  f"got {action!r}") from exc
+        if arr.dtype.kind not in "biuf":
+            raise ConfigError(f"action: expected a real numeric array (bool, int or float) "
+                              f"of shape {space.shape}, got dtype {arr.dtype} ({action!r})")
+        if arr.shape != space.shape:
+            raise ConfigError(f"action: expected shape {space.shape}, got {arr.shape} "
+                              f"({action!r})")
+        arr = arr.astype(np.float64, copy=False)
+        if not np.isfinite(arr).all():
+            raise ConfigError(f"action: expected finite values in [{space.low.min()}, "
+                              f"{space.high.max()}], got {arr}")
+        clipped = np.minimum(np.maximum(arr, space.low), space.high)  # np.clip, less overhead
+        return clipped, int(np.count_nonzero(clipped != arr))
 
 
 # ---------------------------------------------------------------- the env
@@ -384,6 +438,7 @@ class TaskEnv(gym.Env):
         self.task = task
         task.bind(world)
         self.action_space = task.action_space
+        self._check = ActionCheck(task.action_space)
         self.observation_space = task.observation_space
         self.observation_structure = task.observation_structure
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / float(world.dt)))}
@@ -466,7 +521,10 @@ class TaskEnv(gym.Env):
         self._check_open("step")
         if self._state is None:
             raise EnvStateError(f"{self._name()}: call reset() (successfully) before step()")
-        command, clipped = check_action(action, self.action_space)
+        check = self._check
+        if check.space is not self.action_space:  # replaced after construction
+            check = self._check = ActionCheck(self.action_space)
+        command, clipped = check(action)
         state = self.world.apply(command)
         self._state = state
         result = self.task.update(state, clipped)

@@ -104,7 +104,12 @@ class InnerLoop:
         rate [rad/s].
         """
         cfg = self.config
-        cx, cz, cw = (min(max(float(c), -1.0), 1.0) for c in command)
+        # float-scalar code throughout: a few numpy scalars cost more than the physics
+        cx, cz, cw = (command.tolist() if isinstance(command, np.ndarray)
+                      else [float(c) for c in command])
+        cx = _unit(cx)
+        cz = _unit(cz)
+        cw = _unit(cw)
         ax = cfg.k_v_per_s * (cfg.max_speed_x_m_s * cx - float(vel[0]))
         az = cfg.k_v_per_s * (cfg.max_speed_z_m_s * cz - float(vel[1]))
         turns = round(pitch / (2 * math.pi))
@@ -118,11 +123,10 @@ class InnerLoop:
             rate_ref = cfg.max_rate_rad_s * cw
             self.pitch_ref += rate_ref * self.dt
             # keep the reference within reach (a blocked rotation must not wind up)
-            self.pitch_ref = min(max(self.pitch_ref, pitch - 1.0), pitch + 1.0)
+            self.pitch_ref = _within(self.pitch_ref, pitch - 1.0, pitch + 1.0)
         else:
             rate_ref = 0.0
-            level = math.atan2(ax, G + az)
-            level = min(max(level, -cfg.max_tilt_rad), cfg.max_tilt_rad)
+            level = _within(math.atan2(ax, G + az), -cfg.max_tilt_rad, cfg.max_tilt_rad)
             self.pitch_ref = level + 2 * math.pi * turns
         if flipping or abs(tilt) > math.radians(75):
             collective = cfg.flip_thrust * self.mass * G
@@ -133,4 +137,18 @@ class InnerLoop:
         half = 0.5 * collective
         diff = torque / (2 * self.arm)
         top = self.max_thrust
-        return np.array([min(max(half + diff, 0.0), top), min(max(half - diff, 0.0), top)])
+        return np.array([_within(half + diff, 0.0, top), _within(half - diff, 0.0, top)])
+
+
+def _within(v: float, lo: float, hi: float) -> float:
+    """``min(max(v, lo), hi)`` for floats (NaN stays NaN), without the builtins' cost."""
+    if v < lo:
+        return lo
+    return hi if v > hi else v
+
+
+def _unit(v: float) -> float:
+    """``v`` clipped to [-1, 1]."""
+    if v < -1.0:
+        return -1.0
+    return 1.0 if v > 1.0 else v

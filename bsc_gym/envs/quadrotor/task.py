@@ -25,6 +25,7 @@ WAYPOINTS = (("wp1", 0.0, 0.6, 0.0), ("wp2", 0.8, 1.3, 0.0), ("wp3", 0.0, 2.0, 2
              ("wp4", -0.8, 1.3, 0.0))
 OBS_LOW = np.array([-1.5] * 6 + [-1.0, -1.0])
 OBS_HIGH = np.array([1.5] * 6 + [1.0, 1.0])
+_OBS_LOW, _OBS_HIGH = OBS_LOW.tolist(), OBS_HIGH.tolist()
 #: Named slices of the observation (published as ``env.observation_structure``).
 OBSERVATION_STRUCTURE = {"q": slice(0, 3), "qd": slice(3, 6), "pitch_sin_cos": slice(6, 8)}
 
@@ -100,6 +101,7 @@ class DiamondTask:
     def __init__(self, config: QuadTaskConfig | None = None) -> None:
         self.config = config if config is not None else QuadTaskConfig()
         self.points = np.array([[x, z] for _, x, z, _ in WAYPOINTS])
+        self._points = self.points.tolist()  # floats for the per-step scalar code
         self.action_space = gym.spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
         self.observation_space = gym.spaces.Box(OBS_LOW.astype(np.float32),
                                                 OBS_HIGH.astype(np.float32), dtype=np.float32)
@@ -108,6 +110,7 @@ class DiamondTask:
     def bind(self, world: World) -> None:
         """The world's normalization of ``(x, z, pitch)``."""
         self.dofs: DofSet = world.dofs
+        self._affine = self.dofs.affine()
         self.reset_episode(None, 0.0)
 
     def check_options(self, options: Mapping[str, Any]) -> dict[str, Any]:
@@ -153,23 +156,28 @@ class DiamondTask:
         """Whole turns of an (unwrapped) pitch, counted when near upright."""
         return int(round(pitch / (2 * math.pi)))
 
-    def _distance(self, pos: FloatArray, k: int | None = None) -> float:
-        px, pz = self.points[self.next if k is None else k]
+    def _distance(self, pos: FloatArray | list[float], k: int | None = None) -> float:
+        px, pz = self._points[self.next if k is None else k]
         return math.hypot(float(pos[0]) - px, float(pos[1]) - pz)
 
     def observe(self, state: State) -> FloatArray:
         """``[x, z, pitch, v_x, v_z, omega]`` normalized, then ``sin, cos`` of pitch."""
-        q = self.dofs.normalize(state.q)
-        qd = self.dofs.normalize_rate(state.qd)
-        obs = np.concatenate([q, qd, [math.sin(state.q[2]), math.cos(state.q[2])]])
-        return np.clip(obs, OBS_LOW, OBS_HIGH).astype(np.float32)
+        # float-scalar code, the same IEEE values as normalize/concatenate/clip/astype
+        x, z, pitch = state.q.tolist()
+        vx, vz, rate = state.qd.tolist()
+        (m0, m1, m2), (h0, h1, h2), (r0, r1, r2) = self._affine
+        raw = ((x - m0) / h0, (z - m1) / h1, (pitch - m2) / h2, vx / r0, vz / r1, rate / r2,
+               math.sin(pitch), math.cos(pitch))
+        return np.array([lo if v < lo else (hi if v > hi else v)
+                         for v, lo, hi in zip(raw, _OBS_LOW, _OBS_HIGH, strict=True)],
+                        dtype=np.float32)
 
     def update(self, state: State, clipped: int) -> Step:
         """Advance events and metrics over one control period."""
         cfg, met = self.config, self.totals
         met.clipped_actions += clipped
         events: list[str] = []
-        pos = state.q[:2]
+        pos = state.q.tolist()  # floats: the per-step tests below are scalar code
         dist = self._distance(pos)
         progress = self._dist - dist
         reached = 0.0
@@ -199,14 +207,14 @@ class DiamondTask:
             self.next = after
             dist = self._distance(pos)
         self._dist = dist
-        turns = self._turns_of(float(state.q[2]))
-        tilt = float(state.q[2]) - 2 * math.pi * turns
+        turns = self._turns_of(pos[2])
+        tilt = pos[2] - 2 * math.pi * turns
         flipped = abs(turns - self._turns) if abs(tilt) < math.radians(30) else 0
         if flipped:  # back upright, a whole turn further (either way)
             events.extend(["flip_complete"] * flipped)
             met.flips_completed += flipped
             self._turns = turns
-        speed = math.hypot(float(state.qd[0]), float(state.qd[1]))
+        speed = math.hypot(*state.qd.tolist()[:2])
         impact = max(speed, self._speed)  # the contact may have stopped it within the step
         self._speed = speed
         out = abs(pos[0]) > cfg.bounds_m[0] or pos[1] > cfg.bounds_m[1]

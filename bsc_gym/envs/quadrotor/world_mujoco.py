@@ -80,6 +80,9 @@ class QuadrotorWorld(RendersOffscreen):
         self.inner = InnerLoop(il, self.mass, self.inertia, self.arm, self.max_thrust, self.dt)
         self._qadr = [int(model.jnt_qposadr[model.joint(j).id]) for j in JOINTS]
         self._vadr = [int(model.jnt_dofadr[model.joint(j).id]) for j in JOINTS]
+        # the joints' addresses as slices when contiguous (a slice copy is the cheap read)
+        self._qsel = _contiguous(self._qadr)
+        self._vsel = _contiguous(self._vadr)
         self._hull = model.geom("hull").id
         self._ground = model.geom("ground").id
 
@@ -101,18 +104,22 @@ class QuadrotorWorld(RendersOffscreen):
     def apply(self, command: FloatArray) -> State:
         """Fly ``command`` = ``(v_x, v_z, omega_y)`` in [-1, 1] for one control period."""
         d = self.data
-        q, qd = d.qpos[self._qadr], d.qvel[self._vadr]
-        d.ctrl[:] = self.inner.thrusts(command, qd[:2], float(q[2]), float(qd[2]))
+        qpos, qvel = d.qpos, d.qvel
+        qa, va = self._qadr, self._vadr
+        d.ctrl[:] = self.inner.thrusts(command, (qvel.item(va[0]), qvel.item(va[1])),
+                                       qpos.item(qa[2]), qvel.item(va[2]))
         mujoco.mj_step(self.model, d, nstep=self.frame_skip)
         return self._state(np.asarray(command, dtype=np.float64))
 
     def _state(self, command: FloatArray) -> State:
         d = self.data
-        pairs = d.contact.geom[: d.ncon]
-        touching = bool(np.any((pairs == self._hull).any(axis=1)
-                               & (pairs == self._ground).any(axis=1))) if d.ncon else False
-        return State(t=float(d.time), q=d.qpos[self._qadr].copy(),
-                     qd=d.qvel[self._vadr].copy(), command=command,
+        touching = False
+        if d.ncon:  # the contact struct's views are built only when there are contacts
+            pairs = d.contact.geom[: d.ncon]
+            touching = bool(np.any((pairs == self._hull).any(axis=1)
+                                   & (pairs == self._ground).any(axis=1)))
+        return State(t=float(d.time), q=_read(d.qpos, self._qsel),
+                     qd=_read(d.qvel, self._vsel), command=command,
                      sensors={"ground_contact": touching, "thrust_n": d.act.copy()})
 
     def render(self, width: int, height: int, camera: str = "side",
@@ -120,3 +127,16 @@ class QuadrotorWorld(RendersOffscreen):
         """RGB (or depth) frame of the scene."""
         renderer, _ = self.offscreen(width, height)
         return renderer.render(self.data, camera, depth=depth)
+
+
+def _contiguous(addresses: list[int]) -> slice | list[int]:
+    """``addresses`` as a slice if they are consecutive, else as they are."""
+    first = addresses[0]
+    if addresses == list(range(first, first + len(addresses))):
+        return slice(first, first + len(addresses))
+    return addresses
+
+
+def _read(array: np.ndarray, sel: slice | list[int]) -> np.ndarray:
+    """A copy of ``array[sel]``."""
+    return array[sel].copy() if isinstance(sel, slice) else array[sel]
