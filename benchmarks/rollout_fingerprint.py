@@ -174,12 +174,12 @@ def _operator(env: Any, op: Any, steps: int, options: dict[str, Any] | None = No
     return d.hexdigest()
 
 
-def _quadrotor(steps: int) -> str:
+def _quadrotor(steps: int, options: dict[str, Any] | None = None) -> str:
     from bsc_gym.human_models import make_operator
 
     env = gym.make("bsc/QuadrotorAcrobatics-v0")
     return _operator(env, make_operator("skilled", task="quadrotor", dt=env.unwrapped.dt),
-                     steps)
+                     steps, options)
 
 
 def _ur5_surface(steps: int) -> str:
@@ -268,6 +268,8 @@ RUNS: dict[str, Callable[[int], str]] = {
     "ur5-surface skilled isna": _ur5_surface,
     "ur5-handling pick-and-place": _ur5_handling,
     "abb skilled game controller": _abb,
+    "quadrotor skilled 2 laps": lambda n: _quadrotor(10 * n, {"laps": 2}),
+    "abb skilled until the lift": lambda n: _abb(5 * n),
     "bsc manual": lambda n: _blended("manual", n),
     "bsc bsc": lambda n: _blended("bsc", n),
     "bsc bsc_sa": lambda n: _blended("bsc_sa", n),

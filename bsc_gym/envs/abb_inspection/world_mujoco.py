@@ -184,14 +184,19 @@ class ABBWorld(ArmWorld):
         """Which objects each finger (left, right) touches."""
         d = self.data
         out = {name: [False, False] for name in self.present}
-        for c in d.contact[: d.ncon]:
-            for side, finger in enumerate(self._fingers):
-                other = c.geom2 if c.geom1 == finger else c.geom1 if c.geom2 == finger else -1
-                if other < 0:
-                    continue
-                for name in self.present:
-                    if other in self._obj_geoms[name]:
-                        out[name][side] = True
+        if d.ncon:
+            # one read of the contacts' geom pairs; only the (few) finger rows in Python
+            pairs = d.contact.geom[: d.ncon]
+            left, right = self._fingers
+            rows = np.flatnonzero(((pairs == left) | (pairs == right)).any(axis=1))
+            for g1, g2 in pairs[rows].tolist():
+                for side, finger in enumerate(self._fingers):
+                    other = g2 if g1 == finger else g1 if g2 == finger else -1
+                    if other < 0:
+                        continue
+                    for name in self.present:
+                        if other in self._obj_geoms[name]:
+                            out[name][side] = True
         return {k: (v[0], v[1]) for k, v in out.items()}
 
     def object_pos(self) -> dict[str, np.ndarray]:
@@ -202,7 +207,8 @@ class ABBWorld(ArmWorld):
         d = self.data
         q = d.qpos[self._qadr].copy()
         R = d.cam_xmat[self._cam].reshape(3, 3).copy()
-        opening = float(np.mean([d.qpos[a] for a in self._finger_q])) / OPEN
+        a, b = self._finger_q  # the mean of two, as np.mean computes it
+        opening = (d.qpos.item(a) + d.qpos.item(b)) / 2.0 / OPEN
         return State(t=float(d.time), q=q, qd=d.qvel[self._vadr].copy(), command=command,
                      sensors={"R": R, "tip": d.cam_xpos[self._cam].copy(), "opening": opening,
                               "detections": self.detect(),
