@@ -106,6 +106,19 @@ class DofSet:
         return np.asarray(qd, dtype=np.float64) / self.max_rate
 
 
+def consecutive(addresses: Sequence[int]) -> slice | list[int]:
+    """MuJoCo addresses as a ``slice`` when consecutive (a slice copy is the cheap read).
+
+    ``array[consecutive(a)]`` holds the values of ``array[list(a)]``; copy it when it is
+    a slice (a view) and the caller keeps it.
+    """
+    first = int(addresses[0])
+    flat = [int(a) for a in addresses]
+    if flat == list(range(first, first + len(flat))):
+        return slice(first, first + len(flat))
+    return flat
+
+
 @dataclass
 class State:
     """What a world reports after a reset or a control period.

@@ -205,11 +205,11 @@ class ABBWorld(ArmWorld):
 
     def _state(self, command: FloatArray) -> State:
         d = self.data
-        q = d.qpos[self._qadr].copy()
+        q = d.qpos[self._qsel].copy()
         R = d.cam_xmat[self._cam].reshape(3, 3).copy()
         a, b = self._finger_q  # the mean of two, as np.mean computes it
         opening = (d.qpos.item(a) + d.qpos.item(b)) / 2.0 / OPEN
-        return State(t=float(d.time), q=q, qd=d.qvel[self._vadr].copy(), command=command,
+        return State(t=float(d.time), q=q, qd=d.qvel[self._vsel].copy(), command=command,
                      sensors={"R": R, "tip": d.cam_xpos[self._cam].copy(), "opening": opening,
                               "detections": self.detect(),
                               "finger_contacts": self.finger_contacts(),

@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 
 from ...validation import FloatArray, check_real
-from ..core import MUJOCO, RENDER, DofSet, DofSpec, SensorSpec, State
+from ..core import MUJOCO, RENDER, DofSet, DofSpec, SensorSpec, State, consecutive
 from ..rendering import RendersOffscreen
 from .inner_loop import InnerLoop, InnerLoopConfig
 
@@ -81,8 +81,8 @@ class QuadrotorWorld(RendersOffscreen):
         self._qadr = [int(model.jnt_qposadr[model.joint(j).id]) for j in JOINTS]
         self._vadr = [int(model.jnt_dofadr[model.joint(j).id]) for j in JOINTS]
         # the joints' addresses as slices when contiguous (a slice copy is the cheap read)
-        self._qsel = _contiguous(self._qadr)
-        self._vsel = _contiguous(self._vadr)
+        self._qsel = consecutive(self._qadr)
+        self._vsel = consecutive(self._vadr)
         self._hull = model.geom("hull").id
         self._ground = model.geom("ground").id
 
@@ -118,8 +118,8 @@ class QuadrotorWorld(RendersOffscreen):
             pairs = d.contact.geom[: d.ncon]
             touching = bool(np.any((pairs == self._hull).any(axis=1)
                                    & (pairs == self._ground).any(axis=1)))
-        return State(t=float(d.time), q=_read(d.qpos, self._qsel),
-                     qd=_read(d.qvel, self._vsel), command=command,
+        return State(t=float(d.time), q=d.qpos[self._qsel].copy(),
+                     qd=d.qvel[self._vsel].copy(), command=command,
                      sensors={"ground_contact": touching, "thrust_n": d.act.copy()})
 
     def render(self, width: int, height: int, camera: str = "side",
@@ -128,15 +128,3 @@ class QuadrotorWorld(RendersOffscreen):
         renderer, _ = self.offscreen(width, height)
         return renderer.render(self.data, camera, depth=depth)
 
-
-def _contiguous(addresses: list[int]) -> slice | list[int]:
-    """``addresses`` as a slice if they are consecutive, else as they are."""
-    first = addresses[0]
-    if addresses == list(range(first, first + len(addresses))):
-        return slice(first, first + len(addresses))
-    return addresses
-
-
-def _read(array: np.ndarray, sel: slice | list[int]) -> np.ndarray:
-    """A copy of ``array[sel]``."""
-    return array[sel].copy() if isinstance(sel, slice) else array[sel]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -62,15 +63,15 @@ class CylinderPatch:
         return cls(top=top, axis=np.array([math.cos(yaw), math.sin(yaw), 0.0]),
                    radius=float(rng.uniform(*config.radius_m)))
 
-    @property
+    @cached_property
     def center(self) -> FloatArray:
-        """A point of the axis (below ``top``)."""
-        return self.top - np.array([0.0, 0.0, self.radius])
+        """A point of the axis (below ``top``); read-only, computed once (per-step use)."""
+        return _frozen(self.top - np.array([0.0, 0.0, self.radius]))
 
-    @property
+    @cached_property
     def side(self) -> FloatArray:
-        """Unit ``up x axis``: the direction of increasing ``s`` at the top."""
-        return np.array([-float(self.axis[1]), float(self.axis[0]), 0.0])  # up x axis
+        """Unit ``up x axis``: the direction of increasing ``s`` at the top (read-only)."""
+        return _frozen(np.array([-float(self.axis[1]), float(self.axis[0]), 0.0]))
 
     @property
     def yaw(self) -> float:
@@ -93,6 +94,11 @@ class CylinderPatch:
         radial = d - u * self.axis
         phi = math.atan2(float(radial @ self.side), float(radial[2]))
         return u, self.radius * phi, float(np.linalg.norm(radial)) - self.radius
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
 
 
 def tool_pose(surface: CylinderPatch, u: float, s: float, hover_m: float) -> FloatArray:

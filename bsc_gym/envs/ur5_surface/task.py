@@ -165,6 +165,8 @@ class SurfaceTask:
     def reset_episode(self, surface: CylinderPatch, t0: float) -> None:
         """Clear the metrics for a new surface."""
         self.surface = surface
+        self._coords_of: State | None = None
+        self._coords_uvh = (0.0, 0.0, 0.0)
         self.totals = SurfaceMetrics()
         self.trace: list[tuple[float, float]] = []
         self.touched = False
@@ -180,8 +182,15 @@ class SurfaceTask:
 
     def info(self, state: State) -> dict[str, Any]:
         """``force_z`` (measured, along Z_b [N]) and ``tip_uv`` (surface coordinates)."""
-        u, s, _ = self.surface.coords(state.sensors["tip"])
+        u, s, _ = self._coords(state)
         return {"force_z": float(state.sensors["force"][2]), "tip_uv": (u, s)}
+
+    def _coords(self, state: State) -> tuple[float, float, float]:
+        """The tip's surface coordinates, computed once per state (update and info)."""
+        if self._coords_of is not state:
+            self._coords_of = state
+            self._coords_uvh = self.surface.coords(state.sensors["tip"])
+        return self._coords_uvh
 
     def observe(self, state: State) -> FloatArray:
         """``q, qd`` normalized, force / 20 N, tip position, tool axis (21 values, clipped)."""
@@ -197,7 +206,7 @@ class SurfaceTask:
         met.clipped_actions += clipped
         events: list[str] = []
         force = float(state.sensors["force"][2])
-        u, s, _ = self.surface.coords(state.sensors["tip"])
+        u, s, _ = self._coords(state)
         uv = np.array([u, s])
         drawing = bool(state.sensors["in_contact"]) and force > cfg.draw_threshold_n
         if drawing and not self.touched:

@@ -17,6 +17,7 @@ from ..core import KINEMATICS, MUJOCO, RENDER, SCENE, SensorSpec, State
 from .surface import CylinderPatch, SurfaceConfig, tool_pose
 
 ASSET = pathlib.Path(__file__).parent / "assets" / "ur5_surface.xml"
+_GRAVITY = np.array([0.0, 0.0, -9.81])
 JOINTS = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
 #: Joint limits that normalize ``q`` [rad] (UR5: +-360 deg, the elbow +-180 deg here).
 JOINT_LIMITS = ((-2 * math.pi, 2 * math.pi),) * 2 + ((-math.pi, math.pi),) + \
@@ -91,17 +92,17 @@ class UR5Arm(ArmWorld):
 
     def _arm_state(self, command: FloatArray, **sensors: Any) -> State:
         d = self.data
-        q = d.qpos[self._qadr].copy()
+        q = d.qpos[self._qsel].copy()  # a slice when the joints are consecutive
         # the tool pose from the joints: MuJoCo's kinematics of the same chain (it equals
         # self.chain.fk(q) to 1e-9, tested) and faster than the PoE product in Python
         R = d.site_xmat[self._flange].reshape(3, 3).copy()
         tip = d.site_xpos[self._flange] + self.tool_m * R[:, 2]
-        g_b = R.T @ np.array([0.0, 0.0, -9.81])
+        g_b = R.T @ _GRAVITY
         raw_f = d.sensordata[self._force_adr:self._force_adr + 3]
         force = raw_f + self.payload_kg * g_b  # parent-on-child force, weight removed
         force = force + self._rng.normal(0.0, self.config.force_noise_n, 3)
         torque = d.sensordata[self._torque_adr:self._torque_adr + 3].copy()
-        return State(t=float(d.time), q=q, qd=d.qvel[self._vadr].copy(), command=command,
+        return State(t=float(d.time), q=q, qd=d.qvel[self._vsel].copy(), command=command,
                      sensors={"force": force, "torque": torque, "tip": tip, "R": R, **sensors})
 
 
@@ -146,6 +147,7 @@ class UR5SurfaceWorld(UR5Arm):
         # ignore the per-episode geom_quat: clear the flag
         model.geom_sameframe[self._surface_geom] = 0
         self._tip_geom = model.geom("tip").id
+        self._tip_site = model.site("tip").id
         self._workpiece = model.body("workpiece").id
         self.surface = CylinderPatch(np.zeros(3), np.array([1.0, 0.0, 0.0]), 0.3)
 
@@ -180,9 +182,11 @@ class UR5SurfaceWorld(UR5Arm):
 
     def _state(self, command: FloatArray) -> State:
         d = self.data
-        pairs = d.contact.geom[: d.ncon]
-        touching = bool(np.any((pairs == self._tip_geom).any(axis=1)
-                               & (pairs == self._surface_geom).any(axis=1))) if d.ncon else False
+        touching = False
+        if d.ncon:  # the contact struct's views only when there are contacts
+            pairs = d.contact.geom[: d.ncon]
+            touching = bool(np.any((pairs == self._tip_geom).any(axis=1)
+                                   & (pairs == self._surface_geom).any(axis=1)))
         return self._arm_state(command, in_contact=touching,
                                tip_compression_m=-float(d.qpos[self._spring]),
-                               tip_true=d.site("tip").xpos.copy())
+                               tip_true=d.site_xpos[self._tip_site].copy())
