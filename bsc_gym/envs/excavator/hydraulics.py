@@ -23,6 +23,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from ...validation import FloatArray, as_vector, check_real, clip
 
@@ -90,7 +91,81 @@ class Hydraulics:
 
     def command(self, u: FloatArray) -> FloatArray:
         """Advance the spool lag one control period; return joint rate commands [rad/s]."""
-        u = clip(as_vector("u", u, len(self.axes)), -1.0, 1.0)
-        target = self.max_rate * valve(u, self.deadband)
-        self.rate = self.rate + self.alpha * (target - self.rate)
-        return self.rate
+        u = as_vector("u", u, len(self.axes))
+        rate = self.rate.copy()
+        _spools(u, rate, self.max_rate, self.deadband, self.alpha)
+        self.rate = rate
+        return rate
+
+    def actuate(self, u: FloatArray, ctrl: FloatArray, servo: int, ff: int,
+                forcerange: FloatArray) -> bool:
+        """:meth:`command` (in place, ``u`` a float64 vector) and the servo's inputs.
+
+        Returns False (and changes nothing) if ``u`` is not finite.
+
+        Writes the rates to ``ctrl[servo:servo + n]``, their velocity feed-forward
+        ``kv * rate`` to ``ctrl[ff:ff + n]``, and the torque limits less the feed-forward
+        to rows ``servo:servo + n`` of ``forcerange`` (MuJoCo's ``data.ctrl`` and
+        ``model.actuator_forcerange``), in one compiled call.
+        """
+        return _actuate(u, self.rate, self.max_rate, self.deadband, self.alpha, self.kv,
+                 self.torque, ctrl, servo, ff, forcerange)
+
+    def after_step(self, act: FloatArray, q: FloatArray, qd: FloatArray,
+                   force: FloatArray, servo: int, ff: int, stalled: FloatArray) -> None:
+        """After the physics step: anti-windup of the servo targets, the stall test.
+
+        Clips ``act`` (the integrated targets) to ``q +- windup``; ``stalled[i]`` is
+        whether axis ``i`` is commanded (> 10 % of its rate) yet slow (< 20 % of the
+        commanded rate ``qd``) at its torque limit (``force[servo + i] + force[ff + i]``,
+        >= 95 %): the relief valve holds it.
+        """
+        _after_step(act, q, qd, force, servo, ff, self.windup, self.rate, self.max_rate,
+                    self.torque, stalled)
+
+
+@njit(cache=True)
+def _spools(u, rate, max_rate, deadband, alpha):  # pragma: no cover
+    """:func:`valve` of ``u`` clipped to [-1, 1], then the spool lag on ``rate`` in place.
+
+    The same IEEE operations, element by element, as the vectorised form (``np.sign``
+    of 0 is 0).
+    """
+    for i in range(rate.size):
+        ui = min(max(u[i], -1.0), 1.0)
+        mag = min(max((abs(ui) - deadband[i]) / (1.0 - deadband[i]), 0.0), 1.0)
+        sign = 1.0 if ui > 0.0 else (-1.0 if ui < 0.0 else 0.0)
+        target = max_rate[i] * (sign * mag)
+        rate[i] = rate[i] + alpha[i] * (target - rate[i])
+
+
+@njit(cache=True)
+def _actuate(u, rate, max_rate, deadband, alpha, kv, torque, ctrl, servo, ff,
+             forcerange):  # pragma: no cover
+    """:func:`_spools`, then the servo's rate, feed-forward and torque-limit inputs.
+
+    Returns False, touching nothing, if ``u`` is not finite.
+    """
+    for i in range(rate.size):
+        if not math.isfinite(u[i]):
+            return False
+    _spools(u, rate, max_rate, deadband, alpha)
+    for i in range(rate.size):
+        f = kv[i] * rate[i]
+        ctrl[servo + i] = rate[i]
+        ctrl[ff + i] = f
+        forcerange[servo + i, 0] = -torque[i] - f
+        forcerange[servo + i, 1] = torque[i] - f
+    return True
+
+
+@njit(cache=True)
+def _after_step(act, q, qd, force, servo, ff, windup, rate, max_rate, torque,
+                stalled):  # pragma: no cover
+    """Anti-windup clip of ``act`` and the stall test (:meth:`Hydraulics.after_step`)."""
+    for i in range(rate.size):
+        act[i] = min(max(act[i], q[i] - windup[i]), q[i] + windup[i])
+        tau = force[servo + i] + force[ff + i]
+        r = abs(rate[i])
+        stalled[i] = (r > 0.1 * max_rate[i]) and (abs(qd[i]) < 0.2 * r) and (
+            abs(tau) >= 0.95 * torque[i])

@@ -23,6 +23,7 @@ and Tillage, ch. 4), ``rho`` chosen to minimise each factor.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -30,7 +31,8 @@ from typing import Any
 import numpy as np
 
 from ...validation import FloatArray, check_int, check_real
-from .soil_kernels import buried_depth, cut_swept, relax_tiles
+from . import soil_kernels as kernels
+from .soil_kernels import cut_swept, relax_tiles
 
 G = 9.81  # [m/s²]
 #: A cell whose height moved less than this in a relaxation call has settled [m]; the
@@ -137,11 +139,38 @@ class EarthmovingEquation:
         table[:, 3] = np.where(np.isfinite(table[:, 3]), table[:, 3], 0.0)
         self.table = table
         self.gamma = config.density_kg_m3 * G  # unit weight [N/m³]
+        self._xp = [float(r) for r in self.rakes]
+        self._fp = [tuple(float(v) for v in row) for row in table]
 
     def factors(self, rake: float) -> FloatArray:
         """Interpolated ``(N_gamma, N_c, N_q, N_a)`` at ``rake`` [rad]."""
+        return np.array(self._factors(rake))
+
+    def _factors(self, rake: float) -> tuple[float, float, float, float]:
+        """:meth:`factors` as floats: ``np.interp``'s arithmetic on scalars.
+
+        The rake is clipped into the table, so it is never outside it; within it,
+        ``slope * (r - x_j) + y_j`` with ``slope = (y_{j+1} - y_j) / (x_{j+1} - x_j)``
+        over the interval with ``x_j <= r < x_{j+1}``, and the node's value at a node (or
+        the last one), as numpy's C loop computes it (bit-identical; tested).
+        """
         r = min(max(rake, self.RAKE_MIN), self.RAKE_MAX)
-        return np.array([np.interp(r, self.rakes, self.table[:, k]) for k in range(4)])
+        xp, fp = self._xp, self._fp
+        j = bisect.bisect_right(xp, r) - 1
+        if j >= len(xp) - 1 or xp[j] == r:
+            return fp[j]  # type: ignore[return-value]
+        x0, x1 = xp[j], xp[j + 1]
+        lo, hi = fp[j], fp[j + 1]
+        out = []
+        for k in range(4):
+            slope = (hi[k] - lo[k]) / (x1 - x0)
+            v = slope * (r - x0) + lo[k]
+            if v != v:  # nan one way: numpy tries the other end
+                v = slope * (r - x1) + hi[k]
+                if v != v and lo[k] == hi[k]:
+                    v = lo[k]
+            out.append(v)
+        return out[0], out[1], out[2], out[3]
 
     def force(self, depth_m: float, rake: float, width_m: float | None = None) -> float:
         """Cutting resistance [N] at cut depth ``depth_m`` and rake angle ``rake`` [rad]."""
@@ -149,7 +178,7 @@ class EarthmovingEquation:
             return 0.0
         cfg = self.config
         w = cfg.bucket_width_m if width_m is None else width_m
-        n_g, n_c, n_q, n_a = self.factors(rake)
+        n_g, n_c, n_q, n_a = self._factors(rake)
         d = depth_m
         return w * (self.gamma * d * d * n_g + cfg.cohesion_pa * d * n_c
                     + cfg.surcharge_pa * d * n_q + cfg.adhesion_pa * d * n_a)
@@ -222,15 +251,40 @@ class SoilGrid:
         ty, tx = -(-spec.ny // TILE), -(-spec.nx // TILE)
         self.tiles = np.zeros((ty, tx), dtype=bool)  # where heights may be unsettled
         self.cells_relaxed = 0  # cells the last relax() call visited
-        self.version = 0  # bumped whenever heights change (render re-upload)
+        #: Bumped whenever the heights change (and only then): render re-uploads, the
+        #: profile and the volume are cached on it. Heights change only through the
+        #: methods below.
+        self.version = 0
+        self._volume_key = -1
+        self._volume = 0.0
+        g = np.zeros(kernels.N_PARAMS)
+        cell = max(spec.dx_m, spec.dy_m)
+        g[kernels.G_X0], g[kernels.G_Y0] = spec.x0_m, spec.y0_m
+        g[kernels.G_DX], g[kernels.G_DY] = spec.dx_m, spec.dy_m
+        g[kernels.G_FLOOR] = spec.floor_z_m
+        g[kernels.G_HALF_W] = 0.5 * config.bucket_width_m
+        g[kernels.G_HALF_CELL] = 0.5 * cell
+        g[kernels.G_AREA] = spec.cell_area_m2
+        g[kernels.G_PAD_CUT] = 0.5 * config.bucket_width_m + 1 * cell  # _edge_window(.., 1)
+        g[kernels.G_MAX_X], g[kernels.G_MAX_Y] = self.max_step_x, self.max_step_y
+        g[kernels.G_TOL] = SETTLED_M
+        g[kernels.G_X_LO] = spec.x0_m - 0.5 * spec.dx_m  # contains_xy's bounds
+        g[kernels.G_X_HI] = spec.x0_m + (spec.nx - 0.5) * spec.dx_m
+        g[kernels.G_Y_LO] = spec.y0_m - 0.5 * spec.dy_m
+        g[kernels.G_Y_HI] = spec.y0_m + (spec.ny - 0.5) * spec.dy_m
+        #: Grid and soil constants for the compiled per-step kernels (``soil_kernels.G_*``).
+        self.params = g
         self._profile_key: tuple[int, int, float] | None = None
         self._profile = np.zeros(0)
         self._profile_layout: dict[tuple[int, float], tuple[int, int, Any, Any]] = {}
 
     # -------------------------------------------------------------- bookkeeping
     def volume_m3(self) -> float:
-        """Soil volume above the floor."""
-        return float((self.h - self.spec.floor_z_m).sum() * self.spec.cell_area_m2)
+        """Soil volume above the floor (cached until the heights change)."""
+        if self._volume_key != self.version:
+            self._volume = float((self.h - self.spec.floor_z_m).sum() * self.spec.cell_area_m2)
+            self._volume_key = self.version
+        return self._volume
 
     def mass_kg(self) -> float:
         """Soil mass in the container."""
@@ -247,13 +301,15 @@ class SoilGrid:
         return max(r0, 0), min(r1, s.ny), max(c0, 0), min(c1, s.nx)
 
     def _mark(self, r0: int, r1: int, c0: int, c1: int) -> None:
-        """Heights in rows ``r0:r1``, columns ``c0:c1`` changed: their tiles are unsettled."""
+        """Rows ``r0:r1``, columns ``c0:c1`` may be out of equilibrium: unsettle their tiles.
+
+        The caller bumps :attr:`version` if it changed heights.
+        """
         s = self.spec
         r0, r1, c0, c1 = max(r0, 0), min(r1, s.ny), max(c0, 0), min(c1, s.nx)
         if r0 >= r1 or c0 >= c1:
             return
         self.tiles[r0 // TILE: (r1 - 1) // TILE + 1, c0 // TILE: (c1 - 1) // TILE + 1] = True
-        self.version += 1
 
     # -------------------------------------------------------------- cutting
     def _edge_window(self, p0: FloatArray, p1: FloatArray, margin: int) -> tuple[int, int,
@@ -271,14 +327,12 @@ class SoilGrid:
         ``reach_cells`` on either side: the edge's own slot is already cut down to it, so
         the undisturbed soil next to it is what it is buried in.
         """
-        r0, r1, c0, c1 = self._edge_window(center, center, reach_cells + 1)
-        if r0 >= r1 or c0 >= c1:
-            return 0.0
-        reach = (reach_cells + 0.5) * max(self.spec.dx_m, self.spec.dy_m)
-        return float(buried_depth(self.h, self.x, self.y, r0, r1, c0, c1,
-                                  np.ascontiguousarray(center, dtype=np.float64),
-                                  np.ascontiguousarray(lateral, dtype=np.float64),
-                                  0.5 * self.config.bucket_width_m, reach))
+        cell = max(self.spec.dx_m, self.spec.dy_m)
+        pad = 0.5 * self.config.bucket_width_m + (reach_cells + 1) * cell  # _edge_window's
+        return float(kernels.edge_depth(self.h, self.x, self.y, self.params,
+                                        np.ascontiguousarray(center, dtype=np.float64),
+                                        np.ascontiguousarray(lateral, dtype=np.float64),
+                                        pad, (reach_cells + 0.5) * cell))
 
     def cut(self, center0: FloatArray, center1: FloatArray, lateral: FloatArray,
             room_m3: float) -> float:
@@ -302,6 +356,7 @@ class SoilGrid:
                               s.floor_z_m, room_m3, s.cell_area_m2))
         if vol > 0.0:
             self._mark(r0, r1, c0, c1)
+            self.version += 1
         return vol
 
     # -------------------------------------------------------------- deposit and relax
@@ -319,6 +374,7 @@ class SoilGrid:
         weights /= weights.sum()
         block += weights * (volume_m3 / s.cell_area_m2)
         self._mark(r0, r1, c0, c1)
+        self.version += 1
         return volume_m3
 
     def relax(self, extra: tuple[int, int, int, int] | None = None) -> None:
@@ -335,10 +391,35 @@ class SoilGrid:
         self.cells_relaxed = 0
         if self.config.relax_passes == 0 or not self.tiles.any():
             return
-        self.cells_relaxed = int(relax_tiles(self.h, self.tiles, TILE, self.max_step_x,
-                                             self.max_step_y, self.config.relax_passes,
-                                             SETTLED_M))
-        self.version += 1
+        visited, changed = relax_tiles(self.h, self.tiles, TILE, self.max_step_x,
+                                       self.max_step_y, self.config.relax_passes, SETTLED_M)
+        self.cells_relaxed = int(visited)
+        if changed:
+            self.version += 1
+
+    def step(self, center0: FloatArray, center1: FloatArray, lateral: FloatArray,
+             cut_ok: bool, room_m3: float, bucket_m3: float, retained_m3: float,
+             pour_max_m3: float, truck_box: FloatArray) -> tuple[float, float, float, float,
+                                                                 float]:
+        """One control period's bookkeeping after the edge moved ``center0 -> center1``.
+
+        What :meth:`cut` (when ``cut_ok``, at most ``room_m3``), a pour of the bucket's
+        content beyond ``retained_m3`` (at most ``pour_max_m3``: into the truck over
+        ``truck_box`` ``(x0, x1, y0, y1)``, else :meth:`deposit`) and :meth:`relax`
+        (with the swept window when soil was cut) do in turn, in one compiled call
+        (:func:`~.soil_kernels.soil_step`). All points are contiguous float64 arrays.
+
+        Returns:
+            ``(cut, bucket content after, to truck, to trench, lost)`` [m³].
+        """
+        cut, bucket, to_truck, to_trench, to_lost, visited, changed = kernels.soil_step(
+            self.h, self.x, self.y, self.tiles, TILE, self.config.relax_passes, self.params,
+            center0, center1, lateral, cut_ok, room_m3, bucket_m3, retained_m3, pour_max_m3,
+            truck_box)
+        self.cells_relaxed = visited
+        if changed:
+            self.version += 1
+        return cut, bucket, to_truck, to_trench, to_lost
 
     def profile(self, n: int, y_half_width_m: float) -> FloatArray:
         """Mean soil height in ``n`` bins along x over the central strip ``|y| <= hw``.

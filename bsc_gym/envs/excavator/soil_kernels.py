@@ -16,22 +16,28 @@ from numba import njit
 
 @njit(cache=True)
 def _relax_pair(h, i0, j0, i1, j1, limit, tol):  # pragma: no cover
-    """Move a quarter of the pair's excess height difference downhill; True if > tol."""
+    """Move a quarter of the pair's excess height difference downhill.
+
+    Returns 0 if the pair is within the repose slope (nothing moved), 1 if it moved by
+    at most ``tol``, 2 if by more.
+    """
     d = h[i1, j1] - h[i0, j0]
     if d > limit:
         e = 0.25 * (d - limit)
     elif d < -limit:
         e = 0.25 * (d + limit)
     else:
-        return False
+        return 0
     h[i0, j0] += e
     h[i1, j1] -= e
-    return abs(e) > tol
+    return 2 if abs(e) > tol else 1
 
 
 @njit(cache=True)
 def relax_tiles(h, tiles, tile, max_x, max_y, passes, tol):  # pragma: no cover
-    """Angle-of-repose passes over the active tiles of ``h``; returns the cells visited.
+    """Angle-of-repose passes over the active tiles of ``h``.
+
+    Returns ``(cells visited, whether any height changed)``.
 
     ``tiles`` (bool, ``ceil(ny / tile) x ceil(nx / tile)``) marks where heights may be
     out of equilibrium. Each active tile relaxes its neighbour pairs, including those
@@ -45,6 +51,7 @@ def relax_tiles(h, tiles, tile, max_x, max_y, passes, tol):  # pragma: no cover
     ty, tx = tiles.shape
     moved = np.zeros((ty, tx), dtype=np.bool_)
     visited = 0
+    changed = False
     for _ in range(passes):
         for a in range(ty):
             for b in range(tx):
@@ -58,12 +65,18 @@ def relax_tiles(h, tiles, tile, max_x, max_y, passes, tol):  # pragma: no cover
                 hit = False
                 for i in range(r0, r1):
                     for j in range(max(c0 - 1, 0), min(c1, nx - 1)):
-                        if _relax_pair(h, i, j, i, j + 1, max_x, tol):
-                            hit = True
+                        k = _relax_pair(h, i, j, i, j + 1, max_x, tol)
+                        if k:
+                            changed = True
+                            if k == 2:
+                                hit = True
                 for i in range(max(r0 - 1, 0), min(r1, ny - 1)):
                     for j in range(c0, c1):
-                        if _relax_pair(h, i, j, i + 1, j, max_y, tol):
-                            hit = True
+                        k = _relax_pair(h, i, j, i + 1, j, max_y, tol)
+                        if k:
+                            changed = True
+                            if k == 2:
+                                hit = True
                 if hit:
                     moved[a, b] = True
     tiles[:, :] = False
@@ -79,7 +92,7 @@ def relax_tiles(h, tiles, tile, max_x, max_y, passes, tol):  # pragma: no cover
                     tiles[a, b - 1] = True
                 if b < tx - 1:
                     tiles[a, b + 1] = True
-    return visited
+    return visited, changed
 
 
 @njit(cache=True)
@@ -158,3 +171,141 @@ def buried_depth(h, xs, ys, r0, r1, c0, c1, p, lat, half_w, reach):  # pragma: n
             if d > best:
                 best = d
     return best
+
+
+# ------------------------------------------------------------------ per-step bookkeeping
+#: Layout of the float parameter vector ``g`` of :func:`edge_depth` and :func:`soil_step`
+#: (:attr:`~.soil.SoilGrid.params` fills it from the grid and soil configs).
+G_X0, G_Y0, G_DX, G_DY, G_FLOOR, G_HALF_W, G_HALF_CELL, G_AREA, G_PAD_CUT = range(9)
+G_MAX_X, G_MAX_Y, G_TOL, G_X_LO, G_X_HI, G_Y_LO, G_Y_HI = range(9, 16)
+N_PARAMS = 16
+
+
+@njit(cache=True)
+def window(x_lo, x_hi, y_lo, y_hi, margin, g, ny, nx):  # pragma: no cover
+    """Row/column bounds ``(r0, r1, c0, c1)`` (exclusive) of the cells over a box.
+
+    :meth:`~.soil.SoilGrid.window`, compiled (the same expressions).
+    """
+    c0 = int(math.floor((x_lo - g[G_X0]) / g[G_DX])) - margin
+    c1 = int(math.ceil((x_hi - g[G_X0]) / g[G_DX])) + margin + 1
+    r0 = int(math.floor((y_lo - g[G_Y0]) / g[G_DY])) - margin
+    r1 = int(math.ceil((y_hi - g[G_Y0]) / g[G_DY])) + margin + 1
+    return max(r0, 0), min(r1, ny), max(c0, 0), min(c1, nx)
+
+
+@njit(cache=True)
+def mark(tiles, tile, r0, r1, c0, c1):  # pragma: no cover
+    """Mark the tiles over rows ``r0:r1``, columns ``c0:c1`` unsettled; False if empty."""
+    if r0 >= r1 or c0 >= c1:
+        return False
+    for a in range(r0 // tile, (r1 - 1) // tile + 1):
+        for b in range(c0 // tile, (c1 - 1) // tile + 1):
+            tiles[a, b] = True
+    return True
+
+
+@njit(cache=True)
+def edge_depth(h, xs, ys, g, center, lateral, pad, reach):  # pragma: no cover
+    """:meth:`~.soil.SoilGrid.depth_at` compiled: window around ``center``, buried depth.
+
+    ``pad``: the window's half size beyond the edge centre [m]; ``reach``: how far across
+    the edge the buried soil is searched [m].
+    """
+    ny, nx = h.shape
+    x = center[0]
+    y = center[1]
+    r0, r1, c0, c1 = window(x - pad, x + pad, y - pad, y + pad, 0, g, ny, nx)
+    if r0 >= r1 or c0 >= c1:
+        return 0.0
+    return buried_depth(h, xs, ys, r0, r1, c0, c1, center, lateral, g[G_HALF_W], reach)
+
+
+@njit(cache=True)
+def _round_half_even(v):  # pragma: no cover
+    """Python's ``round(v)`` of a float (ties to even), as an int."""
+    f = math.floor(v)
+    d = v - f
+    if d > 0.5 or (d == 0.5 and f % 2.0 != 0.0):
+        f += 1.0
+    return int(f)
+
+
+@njit(cache=True)
+def deposit(h, tiles, tile, g, x, y, volume):  # pragma: no cover
+    """:meth:`~.soil.SoilGrid.deposit` compiled: ``volume`` over 3 x 3 cells at (x, y).
+
+    Returns what landed (0 off the grid).
+    """
+    if volume <= 0.0 or not (g[G_X_LO] <= x <= g[G_X_HI] and g[G_Y_LO] <= y <= g[G_Y_HI]):
+        return 0.0
+    ny, nx = h.shape
+    c = _round_half_even((x - g[G_X0]) / g[G_DX])  # nearest vertex
+    r = _round_half_even((y - g[G_Y0]) / g[G_DY])
+    r0, r1 = max(r - 1, 0), min(r + 2, ny)
+    c0, c1 = max(c - 1, 0), min(c + 2, nx)
+    add = (1.0 / float((r1 - r0) * (c1 - c0))) * (volume / g[G_AREA])
+    for i in range(r0, r1):
+        for j in range(c0, c1):
+            h[i, j] += add
+    mark(tiles, tile, r0, r1, c0, c1)
+    return volume
+
+
+@njit(cache=True)
+def soil_step(h, xs, ys, tiles, tile, passes, g, p0, p1, lat, cut_ok, room, bucket,
+              retained, pour_max, truck):  # pragma: no cover
+    """One control period of v0's soil bookkeeping after the physics step, fused.
+
+    In order (as :meth:`~.world_mujoco.ExcavatorWorld.apply` describes): the edge moving
+    ``p0 -> p1`` cuts (when ``cut_ok``; at most ``room`` m³, :func:`cut_swept`) into the
+    bucket holding ``bucket`` m³; what exceeds ``retained`` pours, at most ``pour_max``,
+    into the truck when the edge is over the ``truck`` box ``(x0, x1, y0, y1)``, else
+    onto the soil (:func:`deposit`) or off it (lost); the swept window (3 cells of
+    margin) is marked when soil was cut; the unsettled tiles relax (``passes`` passes,
+    :func:`relax_tiles`).
+
+    Returns:
+        ``(cut, bucket, to_truck, to_trench, to_lost, cells visited, heights changed)``
+        (volumes in m³).
+    """
+    ny, nx = h.shape
+    cut = 0.0
+    changed = False
+    if cut_ok and room > 0.0:
+        pad = g[G_PAD_CUT]
+        r0, r1, c0, c1 = window(min(p0[0], p1[0]) - pad, max(p0[0], p1[0]) + pad,
+                                min(p0[1], p1[1]) - pad, max(p0[1], p1[1]) + pad, 0, g, ny, nx)
+        if r0 < r1 and c0 < c1:
+            cut = cut_swept(h, xs, ys, r0, r1, c0, c1, p0, p1, lat, g[G_HALF_W],
+                            g[G_HALF_CELL], g[G_FLOOR], room, g[G_AREA])
+            if cut > 0.0:
+                mark(tiles, tile, r0, r1, c0, c1)
+                changed = True
+    bucket += cut
+    poured = min(max(bucket - retained, 0.0), pour_max)
+    to_truck = 0.0
+    to_trench = 0.0
+    to_lost = 0.0
+    if poured > 0.0:
+        bucket -= poured
+        x = p1[0]
+        y = p1[1]
+        if truck[0] <= x <= truck[1] and truck[2] <= y <= truck[3]:
+            to_truck = poured
+        else:
+            to_trench = deposit(h, tiles, tile, g, x, y, poured)
+            to_lost = poured - to_trench
+            if to_trench > 0.0:
+                changed = True
+    if bucket < 1e-12:
+        bucket = 0.0
+    if cut > 0.0:
+        r0, r1, c0, c1 = window(min(p0[0], p1[0]), max(p0[0], p1[0]), min(p0[1], p1[1]),
+                                max(p0[1], p1[1]), 3, g, ny, nx)
+        mark(tiles, tile, r0, r1, c0, c1)
+    visited = 0
+    if passes > 0 and tiles.any():
+        visited, moved = relax_tiles(h, tiles, tile, g[G_MAX_X], g[G_MAX_Y], passes, g[G_TOL])
+        changed = changed or moved
+    return cut, bucket, to_truck, to_trench, to_lost, visited, changed

@@ -15,7 +15,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from ...validation import FloatArray, check_int, check_real
+from ...validation import FloatArray, as_vector, check_int, check_real
 from ..core import KINEMATICS, MUJOCO, RENDER, SCENE, SOIL, DofSet, DofSpec, SensorSpec, State
 from ..rendering import RendersOffscreen
 from .hydraulics import DEFAULT_AXES, AxisConfig, Hydraulics
@@ -141,7 +141,10 @@ class ExcavatorWorld(RendersOffscreen):
         self._vadr = _as_slice([model.jnt_dofadr[model.joint(j).id] for j in JOINTS])
         self._servo = _as_slice([model.actuator(j).id for j in JOINTS])
         self._ff = _as_slice([model.actuator(f"ff_{j}").id for j in JOINTS])
+        self._servo0, self._ff0 = self._servo.start, self._ff.start
         self._soil_tendon = _as_slice([model.tendon(f"soil_{a}").id for a in "xyz"])
+        self._soil_tendon0 = self._soil_tendon.start
+        self._density = cfg.soil.density_kg_m3
         ranges = np.array([model.jnt_range[model.joint(j).id] for j in JOINTS])
         self.dofs = DofSet([DofSpec(j, float(lo), float(hi), a.max_rate_rad_s)
                             for j, (lo, hi), a in zip(JOINTS, ranges, cfg.axes, strict=True)])
@@ -169,6 +172,7 @@ class ExcavatorWorld(RendersOffscreen):
         inner = floor.size[:2] - 2 * wall.size[0]
         self.truck_box = (float(floor.pos[0] - inner[0]), float(floor.pos[0] + inner[0]),
                           float(floor.pos[1] - inner[1]), float(floor.pos[1] + inner[1]))
+        self._truck_box = np.array(self.truck_box)
         self._truck_area = float(4 * inner[0] * inner[1])
         self._truck_geom = model.geom("truck_load").id
         self._payload_geom = model.geom("payload").id
@@ -255,11 +259,11 @@ class ExcavatorWorld(RendersOffscreen):
     def _edge_pose(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """Cutting-edge centre, lateral unit vector (xy), tip direction, mouth normal."""
         d = self.data
-        rot = d.xmat[self._bucket].reshape(3, 3)
-        lateral = rot[:2, 1].copy()
-        norm = math.hypot(lateral[0], lateral[1])
-        lateral = lateral / norm if norm > 1e-9 else np.array([0.0, 1.0])
-        return d.site_xpos[self._tip].copy(), lateral, rot[:, 0].copy(), -rot[:, 2].copy()
+        rot = d.xmat[self._bucket]  # row-major 3 x 3: column k is rot[k::3]
+        lx, ly = rot[1], rot[4]
+        norm = math.hypot(lx, ly)
+        lateral = np.array((lx / norm, ly / norm)) if norm > 1e-9 else np.array([0.0, 1.0])
+        return d.site_xpos[self._tip].copy(), lateral, rot[0::3].copy(), -rot[2::3]
 
     def mouth_angle(self) -> float:
         """Angle [rad] between the bucket's mouth normal and the vertical."""
@@ -283,9 +287,10 @@ class ExcavatorWorld(RendersOffscreen):
 
     # ------------------------------------------------------------------ actuation
     def _set_payload(self) -> None:
-        mass = max(self.bucket_m3 * self.config.soil.density_kg_m3, 1e-6)
-        self.model.body_mass[self._payload] = mass
-        self.model.body_inertia[self._payload] = mass * 4e-4  # ~ a 5 cm lump [kg m²]
+        mass = max(self.bucket_m3 * self._density, 1e-6)
+        m = self.model
+        m.body_mass[self._payload] = mass
+        m.body_inertia[self._payload] = mass * 4e-4  # ~ a 5 cm lump [kg m²]
 
     def _set_soil_force(self, force_n: float, direction: FloatArray) -> None:
         """Dry-friction limits from the earthmoving force ``force_n``.
@@ -294,29 +299,39 @@ class ExcavatorWorld(RendersOffscreen):
         bucket's lever against turning the buried bucket (with its edge held, the arm
         could otherwise swivel the bucket about it).
         """
-        self.model.tendon_frictionloss[self._soil_tendon] = force_n * np.maximum(
-            np.abs(direction), 0.1)
-        self.model.dof_frictionloss[self._bucket_dof] = force_n * self._bucket_lever
+        m = self.model
+        friction = m.tendon_frictionloss
+        t = self._soil_tendon0  # force_n * max(|direction|, 0.1) per axis, x y z
+        friction[t] = force_n * max(abs(direction[0]), 0.1)
+        friction[t + 1] = force_n * max(abs(direction[1]), 0.1)
+        friction[t + 2] = force_n * max(abs(direction[2]), 0.1)
+        m.dof_frictionloss[self._bucket_dof] = force_n * self._bucket_lever
 
     def apply(self, command: FloatArray) -> State:
-        """Apply joystick ``command`` (4 axes in [-1, 1]) for one control period."""
+        """Apply joystick ``command`` (4 axes in [-1, 1]) for one control period.
+
+        Valves and spools, then the soil resistance at the edge, the physics, and the
+        soil bookkeeping of the edge's move (cut, pour, spill, relaxation): the small
+        vector work runs in compiled kernels (:meth:`Hydraulics.actuate`,
+        :meth:`Hydraulics.after_step`, :meth:`SoilGrid.step`), the same operations as
+        their vectorised descriptions, so trajectories are bit-identical to them.
+        """
         m, d, h = self.model, self.data, self.hydraulics
         soil = self.soil
         assert soil is not None, "reset() first"
-        density = self.config.soil.density_kg_m3
-        rates = h.command(command)
-        ff = h.kv * rates
-        d.ctrl[self._servo] = rates
-        d.ctrl[self._ff] = ff
-        m.actuator_forcerange[self._servo, 0] = -h.torque - ff
-        m.actuator_forcerange[self._servo, 1] = h.torque - ff
+        scfg = self.config.soil
+        density = scfg.density_kg_m3
+        u = np.asarray(command, dtype=np.float64)
+        if u.shape != (4,) or not u.flags.c_contiguous:
+            u = as_vector("command", command, 4).copy()
+        if not h.actuate(u, d.ctrl, self._servo0, self._ff0, m.actuator_forcerange):
+            as_vector("command", command, 4)  # raises: not finite
 
         center0, lateral0, tip_dir0, _ = self._edge
-        edge_vel = self._edge_velocity
         depth = soil.depth_at(center0, lateral0)
         force = 0.0
         if depth > 0.0:
-            target = self.fee.force(depth, self._rake(tip_dir0, edge_vel))
+            target = self.fee.force(depth, self._rake(tip_dir0, self._edge_velocity))
             # soil resistance builds up and relaxes over SOIL_FORCE_TAU_S, not at once
             force = self._soil_force + self._force_alpha * (target - self._soil_force)
         self._soil_force = force
@@ -324,46 +339,23 @@ class ExcavatorWorld(RendersOffscreen):
         self._set_payload()
 
         mujoco.mj_step(m, d, nstep=self.frame_skip)
-        q = d.qpos[self._qadr]
-        np.clip(d.act, q - h.windup, q + h.windup, out=d.act)
+        h.after_step(d.act, d.qpos[self._qadr], d.qvel[self._vadr], d.actuator_force,
+                     self._servo0, self._ff0, self._stalled)
 
         self._edge = edge = self._edge_pose()
         center1, lateral1 = edge[0], edge[1]
-        self._edge_velocity += self._force_alpha * ((center1 - center0) / self.dt -
-                                                    self._edge_velocity)
-        room = max(self.config.soil.bucket_capacity_m3 - self.bucket_m3, 0.0)
         move = center1 - center0
+        self._edge_velocity += self._force_alpha * (move / self.dt - self._edge_velocity)
+        room = max(scfg.bucket_capacity_m3 - self.bucket_m3, 0.0)
         feeding = float(move @ edge[3]) > 0.0 or float(move @ edge[2]) > 0.0
-        cut = 0.0
-        if feeding and float(move @ move) > MIN_CUT_STEP_M**2:
-            cut = soil.cut(center0, center1, lateral1, room)
-        self.bucket_m3 += cut
+        cut_ok = feeding and float(move @ move) > MIN_CUT_STEP_M**2
+        retained = retained_volume_m3(self.mouth_angle(), scfg)
+        cut, self.bucket_m3, to_truck, to_trench, to_lost = soil.step(
+            center0, center1, lateral1, cut_ok, room, self.bucket_m3, retained,
+            scfg.pour_rate_m3_s * self.dt, self._truck_box)
+        self.truck_m3 += to_truck
+        self.lost_m3 += to_lost
 
-        angle = self.mouth_angle()
-        excess = self.bucket_m3 - retained_volume_m3(angle, self.config.soil)
-        poured = min(max(excess, 0.0), self.config.soil.pour_rate_m3_s * self.dt)
-        to_truck = to_trench = to_lost = 0.0
-        if poured > 0.0:
-            self.bucket_m3 -= poured
-            x, y = float(center1[0]), float(center1[1])
-            x0, x1, y0, y1 = self.truck_box
-            if x0 <= x <= x1 and y0 <= y <= y1:
-                to_truck = poured
-                self.truck_m3 += poured
-            else:
-                to_trench = soil.deposit(x, y, poured)
-                to_lost = poured - to_trench
-                self.lost_m3 += to_lost
-        if self.bucket_m3 < 1e-12:
-            self.bucket_m3 = 0.0
-        window = soil.window(min(center0[0], center1[0]), max(center0[0], center1[0]),
-                             min(center0[1], center1[1]), max(center0[1], center1[1]), margin=3)
-        soil.relax(window if cut > 0 else None)
-
-        torque = d.actuator_force[self._servo] + d.actuator_force[self._ff]
-        slow = np.abs(d.qvel[self._vadr]) < 0.2 * np.abs(rates)
-        self._stalled = (np.abs(rates) > 0.1 * h.max_rate) & slow & (
-            np.abs(torque) >= 0.95 * h.torque)
         sensors = {
             "cut_kg": cut * density,
             "to_truck_kg": to_truck * density,
@@ -372,7 +364,7 @@ class ExcavatorWorld(RendersOffscreen):
             "soil_force_n": force,
             "cut_depth_m": depth,
         }
-        return self._state(np.asarray(command, dtype=np.float64), sensors)
+        return self._state(u, sensors)
 
     def _state(self, command: FloatArray, step_sensors: dict[str, Any]) -> State:
         d = self.data
