@@ -278,6 +278,8 @@ class BSCController:
         self._frozen: tuple[Any, float] | None = None
         self._swai.reset()
         self._n_adjustments = 0
+        self._aehr_key: tuple[Any, ...] | None = None
+        self._aehr_cached: tuple[AEHR, FloatArray] | None = None
         self._ready = True
 
     def _require_reset(self) -> None:
@@ -358,6 +360,40 @@ class BSCController:
             raise FloatingPointError(f"BSCController: non-finite command {u_b} at x={pos}")
         return u_b, diag
 
+    def step_validated(self, x: FloatArray, u_h: FloatArray,
+                       dt: float) -> tuple[FloatArray, dict[str, Any]]:
+        """:meth:`step` for a caller that validated ``u_h`` and ``dt`` itself (a wrapper).
+
+        ``u_h``: a float64 ``(m,)`` array, finite and already within ``[low, high]`` (as
+        :func:`~bsc_gym.envs.core.check_action` returns it); ``dt`` > 0. ``x`` is still
+        checked (finite, ``|x| <= X_LIMIT``, shape ``(m,)``): anything else takes
+        :meth:`step`, which raises its documented error. Same results as :meth:`step`,
+        bit for bit, without re-validating and re-clipping ``u_h``.
+        """
+        self._require_reset()
+        if not (type(x) is np.ndarray and x.shape == (self.dim,) and x.dtype == np.float64
+                and float(np.abs(x).max()) <= X_LIMIT):
+            return self.step(x, u_h, dt)
+        u_b, diag = self._step(x, u_h, dt)
+        if not math.isfinite(float(u_b @ u_b)):  # pragma: no cover - guarded by X_LIMIT
+            raise FloatingPointError(f"BSCController: non-finite command {u_b} at x={x}")
+        return u_b, diag
+
+    def _aehr_of(self, last: int, k: int) -> tuple[AEHR, FloatArray]:
+        """The AEHR between subgoals ``last`` and ``k`` and its half edges, cached.
+
+        It depends on those two subgoals only: rebuilt when either index or either
+        subgoal changed (an adjustment, a reset).
+        """
+        lam = self._subgoals
+        key = (last, k, lam[last].tobytes(), lam[k].tobytes())
+        if self._aehr_key != key:
+            cfg = self.config
+            box = AEHR.around(lam[last], lam[k], mu=cfg.hstf_mu, kappa=cfg.hstf_kappa,
+                              xi=cfg.hstf_xi, min_edge=cfg.aehr_min_edge)
+            self._aehr_key, self._aehr_cached = key, (box, 0.5 * box.edges)
+        return self._aehr_cached
+
     def _swai_cap(self, box: AEHR) -> FloatArray | float | None:
         """The cap on this adjustment (``BSCConfig.swai_cap``)."""
         cap = self.config.swai_cap
@@ -390,7 +426,7 @@ class BSCController:
             k = pred.target
             reached = float(np.max(np.abs(a_cl[k]))) <= cfg.sa_reach_tol
             assert self._aehr is not None
-            if reached or not self._aehr.contains(x):
+            if reached or not bool(np.all(np.abs(x - self._aehr.center) <= self._aehr_half)):
                 if np.any(self._swai.rho != 0.0):
                     lam[k] = self._swai.apply(lam[k], cap=self._swai_cap(self._aehr))
                     adjusted = k
@@ -423,13 +459,10 @@ class BSCController:
         score_last = float(scores[self._last])
         entered = False
         if cfg.mode == "bsc_sa" and float(np.max(np.abs(d_k))) > cfg.sa_reach_tol:
-            box = AEHR.around(
-                lam[self._last], lam[k], mu=cfg.hstf_mu, kappa=cfg.hstf_kappa,
-                xi=cfg.hstf_xi, min_edge=cfg.aehr_min_edge,
-            )
-            if box.contains(x):
+            box, half = self._aehr_of(self._last, k)
+            if bool(np.all(np.abs(x - box.center) <= half)):  # box.contains(x), x checked
                 self._in_aehr = entered = True
-                self._aehr = box
+                self._aehr, self._aehr_half = box, half
                 self._frozen = (pred, xi)
                 self._swai.reset()
         if not entered and visited is None:

@@ -9,9 +9,10 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from ..envs.core import check_action
+from ..envs.core import ActionCheck
 from ..shared_control import BSCConfig, BSCController, SubgoalModel
 from ..shared_control.controller import MODES
+from ..validation import check_real
 from ._plain import as_config, fresh, plain
 
 #: What ``model`` may be: the model, its :meth:`SubgoalModel.to_dict` form, or a JSON path.
@@ -93,7 +94,8 @@ class BlendedSharedControl(gym.Wrapper, gym.utils.RecordConstructorArgs):
         dt = getattr(env.unwrapped, "dt", None)
         if dt is None:
             raise ValueError("env: expected env.unwrapped.dt (the control period)")
-        self.dt = float(dt)
+        self.dt = check_real("env.unwrapped.dt", float(dt), low=0.0, low_open=True)
+        self._check = ActionCheck(self.action_space)  # type: ignore[arg-type]
         self._q: np.ndarray | None = None
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
@@ -107,10 +109,10 @@ class BlendedSharedControl(gym.Wrapper, gym.utils.RecordConstructorArgs):
         """Blend the operator's ``action`` and step the env with the result."""
         if self._q is None:
             raise RuntimeError("BlendedSharedControl: call reset() before step()")
-        space = self.action_space
-        assert isinstance(space, gym.spaces.Box)
-        u_h, _ = check_action(action, space)
-        u_b, diag = self.controller.step(self._q, u_h, self.dt)
+        if self._check.space is not self.action_space:  # replaced after construction
+            self._check = ActionCheck(self.action_space)  # type: ignore[arg-type]
+        u_h, _ = self._check(action)  # validated here once; the controller trusts it
+        u_b, diag = self.controller.step_validated(self._q, u_h, self.dt)
         obs, reward, terminated, truncated, info = self.env.step(
             u_b.astype(self.action_space.dtype))
         self._q = self._measured(info)

@@ -105,3 +105,27 @@ def test_sync_vector_env_merges_the_metrics():
     assert infos["metrics"]["crashes"].tolist() == [0, 0]
     assert infos["_metrics"].tolist() == [True, True]
     envs.close()
+
+
+@pytest.mark.parametrize("mode", ["manual", "bsc", "bsc_sa"])
+def test_controller_step_validated_equals_step(mode):
+    """The wrapper's trusted path gives the checked path's results bit for bit."""
+    from bsc_gym.shared_control import BSCConfig, BSCController, SubgoalModel
+
+    rng = np.random.default_rng(3)
+    model = SubgoalModel.from_means(rng.uniform(-0.8, 0.8, (5, 3)), spread=0.05)
+    a, b = (BSCController(model, BSCConfig(mode=mode)) for _ in range(2))
+    x = np.zeros(3)
+    a.reset(x)
+    b.reset(x)
+    for _ in range(300):
+        u = np.clip(rng.normal(0.3, 0.6, 3), -1, 1)
+        ua, da = a.step(x, u, 0.05)
+        ub, db = b.step_validated(x.copy(), u.copy(), 0.05)
+        np.testing.assert_array_equal(ua, ub)
+        assert (da["target"], da["authority"], da["visited"], da["in_aehr"]) == \
+            (db["target"], db["authority"], db["visited"], db["in_aehr"])
+        np.testing.assert_array_equal(da["subgoals"], db["subgoals"])
+        x = np.clip(x + 0.05 * ua, -1, 1)
+    with pytest.raises(ValueError, match="x"):
+        b.step_validated(np.array([np.nan, 0.0, 0.0]), np.zeros(3), 0.05)
