@@ -131,6 +131,17 @@ def make_env(spec: RunSpec) -> gym.Env:
     return BlendedSharedControl(env, model, config=spec.controller_config())
 
 
+def joint_trace(spec: RunSpec) -> tuple[np.ndarray, np.ndarray]:
+    """Time [s] and normalized joint states of one run of ``spec`` (figures; not stored)."""
+    env = make_env(spec)
+    try:
+        operator = spec.operator.build(float(env.unwrapped.dt))  # type: ignore[attr-defined]
+        run = run_operator(env, operator, cycles=spec.cycles, seed=spec.seed)
+    finally:
+        env.close()
+    return run.t, run.q
+
+
 def execute(spec: RunSpec) -> pd.DataFrame:
     """Run one spec; return one row per completed cycle (one row with NaNs if none)."""
     env = make_env(spec)

@@ -9,7 +9,7 @@ import pandas as pd
 
 from ..envs.bundle import resolve
 from ..registration import BUNDLES
-from .runs import Options, replication
+from .runs import Options, replication, with_pool
 
 
 class Experiment:
@@ -25,8 +25,8 @@ class Experiment:
         self.name, self.ref, self.task = name, ref, task
 
     def __call__(self, opts: Options) -> pathlib.Path:
-        """Run the experiment; the path of its report."""
-        return resolve(self.ref)(opts)
+        """Run the experiment (on one pool of workers, :mod:`.pool`); its report's path."""
+        return resolve(self.ref)(with_pool(opts))
 
     @property
     def summary(self) -> str:

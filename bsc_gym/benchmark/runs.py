@@ -9,7 +9,7 @@ from __future__ import annotations
 import dataclasses
 import pathlib
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import pandas as pd
@@ -49,6 +49,9 @@ class Options:
     population: int | None = None
     env_id: str | None = None
     env_kwargs: tuple[tuple[str, Any], ...] = ()
+    #: The experiment's workers (:class:`~.pool.Pool`, set by ``Experiment.__call__``);
+    #: not an option of the results: two runs differing only in it are the same.
+    pool: Any = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         for name in ("seed_base", "population"):
@@ -113,11 +116,39 @@ def population(opts: Options, index: int, prior_cycles: int = 0, task: str = "ex
 
 
 def run_specs(opts: Options, specs: list[RunSpec]) -> pd.DataFrame:
-    """Run (or resume) ``specs`` into the output folder's store; their stored rows."""
+    """Run (or resume) ``specs`` into the output folder's store; their stored rows.
+
+    Through ``opts.pool`` when there is one (runs submitted earlier are waited for, not
+    run twice), else through :func:`~.runner.run_all`.
+    """
     store = ResultStore(opts.out)
-    run_all(specs, store, backend=opts.backend, n_jobs=opts.jobs, address=opts.address,
-            progress=opts.progress)
+    if opts.pool is not None:
+        opts.pool.wait(specs, store)
+    else:
+        run_all(specs, store, backend=opts.backend, n_jobs=opts.jobs, address=opts.address,
+                progress=opts.progress)
     return store.load([s.run_id for s in specs])
+
+
+def submit(opts: Options, specs: list[RunSpec]) -> None:
+    """Start ``specs`` on the experiment's pool now (no-op without one); see :mod:`.pool`."""
+    if opts.pool is not None:
+        opts.pool.runs(specs, ResultStore(opts.out))
+
+
+def detached(opts: Options) -> Options:
+    """``opts`` without its pool: what a task sent to a worker may carry."""
+    return dataclasses.replace(opts, pool=None)
+
+
+def with_pool(opts: Options) -> Options:
+    """``opts`` with a :class:`~.pool.Pool` of its backend (unchanged if it has one)."""
+    if opts.pool is not None:
+        return opts
+    from .pool import Pool
+
+    return dataclasses.replace(opts, pool=Pool(backend=opts.backend, n_jobs=opts.jobs,
+                                               address=opts.address, progress=opts.progress))
 
 
 def replication(opts: Options, k: int) -> Options:
@@ -126,6 +157,28 @@ def replication(opts: Options, k: int) -> Options:
     pop = None if opts.population is None else opts.population + k * REPLICATION_STRIDE
     return dataclasses.replace(opts, out=opts.out / f"replication-{k}", seed_base=base,
                                population=pop)
+
+
+def demonstrated_model(opts: Options, name: str, env_id: str, operator: OperatorSpec,
+                       cycles: int, seed: int, learning: dict[str, Any]) -> pathlib.Path:
+    """:func:`cached_model` of ``operator`` demonstrating ``cycles`` cycles on ``env_id``.
+
+    Module-level and light on imports, so a :class:`~.pool.Pool` can run it on a worker
+    while the experiment's manual runs proceed on the others.
+    """
+    def demonstrate() -> Demonstration:
+        import gymnasium as gym
+
+        from ..human_models import record_demonstration
+
+        env = gym.make(env_id, **dict(opts.env_kwargs))
+        try:
+            op = operator.build(float(env.unwrapped.dt))  # type: ignore[attr-defined]
+            return record_demonstration(env, op, cycles, seed=seed)
+        finally:
+            env.close()
+
+    return cached_model(opts, name, demonstrate, learning)[1]
 
 
 def cached_model(opts: Options, name: str, demonstrate: Callable[[], Demonstration],

@@ -14,20 +14,30 @@ import dataclasses
 import json
 import math
 import pathlib
+from concurrent.futures import Future
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import pandas as pd
 
-from ...human_models import record_demonstration
-from ...human_models.recording import run_operator
 from ...shared_control import BSCConfig, Demonstration, SubgoalModel, learn_subgoals
 from .. import plots
 from .. import report as _report
-from ..protocol import OperatorSpec, RunSpec, make_env
+from ..pool import completed
+from ..protocol import OperatorSpec, RunSpec, joint_trace
 from ..report import fmt, per_operator, summary_table, write_report
-from ..runs import Options, cached_model, defaults, env_of, population, run_specs
+from ..runs import (
+    Options,
+    cached_model,
+    defaults,
+    demonstrated_model,
+    detached,
+    env_of,
+    population,
+    run_specs,
+    submit,
+)
 from ..stats import mean_ci
 
 ENV_ID = "bsc/ExcavatorTrenchLoad-v0"
@@ -114,16 +124,23 @@ def learned_model(opts: Options, name: str, *, cycles: int = 3, family: str = ""
     The demonstrator is the skilled operator of ``family`` (the workspace one by
     default: a person with a style of its own, whose subgoals the novices do not share).
     """
-    def demonstrate() -> Demonstration:
-        env = gym.make(_env(opts), **dict(opts.env_kwargs))
-        spec = OperatorSpec(preset="skilled", family=family,
-                            overrides=tuple(sorted((overrides or {}).items())))
-        operator = spec.build(float(env.unwrapped.dt))  # type: ignore[attr-defined]
-        demo = record_demonstration(env, operator, cycles, seed=opts.seed_base + 900)
-        env.close()
-        return demo
+    return demonstrated_model(*_demonstration_args(opts, name, cycles=cycles, family=family,
+                                                   overrides=overrides))
 
-    return cached_model(opts, name, demonstrate, LEARNING)[1]
+
+def _demonstration_args(opts: Options, name: str, *, cycles: int = 3, family: str = "",
+                        overrides: dict[str, Any] | None = None) -> tuple[Any, ...]:
+    """The arguments of :func:`~..runs.demonstrated_model` for :func:`learned_model`."""
+    spec = OperatorSpec(preset="skilled", family=family,
+                        overrides=tuple(sorted((overrides or {}).items())))
+    return (detached(opts), name, _env(opts), spec, cycles, opts.seed_base + 900, LEARNING)
+
+
+def start_model(opts: Options, name: str, **kwargs: Any) -> Future:
+    """:func:`learned_model` started on the experiment's pool (a future of its path)."""
+    if opts.pool is None:
+        return completed(learned_model(opts, name, **kwargs))
+    return opts.pool.call(demonstrated_model, *_demonstration_args(opts, name, **kwargs))
 
 
 def fresh_plan(seed: int, env_id: str = ENV_ID) -> Any:
@@ -152,24 +169,33 @@ VISIT_RULES: dict[str, dict[str, Any]] = {
 SENSITIVITY_OPERATORS = 4
 
 
+def visit_rule_specs(opts: Options, model_path: pathlib.Path | None) -> list[RunSpec]:
+    """The visit-rule check's runs (``model_path=None``: its manual runs only)."""
+    from ...human_models.presets import CALIBRATION_POPULATION_SEEDS, CALIBRATION_SEED_BASE
+
+    specs = []
+    for i in range(min(SENSITIVITY_OPERATORS, opts.n_operators)):
+        op = OperatorSpec(population_seed=CALIBRATION_POPULATION_SEEDS[0], index=i)
+        seed = CALIBRATION_SEED_BASE + 630 + i
+        specs.append(_spec(opts, experiment="seed-6.3-visit-rules", condition="manual",
+                             operator=op, seed=seed, cycles=opts.n_cycles))
+        if model_path is None:
+            continue
+        for label, over in VISIT_RULES.items():
+            specs.append(_spec(opts, experiment="seed-6.3-visit-rules", condition="bsc",
+                                 stage=label, operator=op, seed=seed, cycles=opts.n_cycles,
+                                 model_path=str(model_path),
+                                 controller=tuple(sorted(over.items()))))
+    return specs
+
+
 def visit_rule_sensitivity(opts: Options, model_path: pathlib.Path) -> list[str]:
     """BSC's cycle-time effect under other visit rules, on calibration seeds only."""
     from ...human_models.presets import CALIBRATION_POPULATION_SEEDS, CALIBRATION_SEED_BASE
 
     pop = CALIBRATION_POPULATION_SEEDS[0]
     n = min(SENSITIVITY_OPERATORS, opts.n_operators)
-    specs = []
-    for i in range(n):
-        op = OperatorSpec(population_seed=pop, index=i)
-        seed = CALIBRATION_SEED_BASE + 630 + i
-        specs.append(_spec(opts, experiment="seed-6.3-visit-rules", condition="manual",
-                             operator=op, seed=seed, cycles=opts.n_cycles))
-        for label, over in VISIT_RULES.items():
-            specs.append(_spec(opts, experiment="seed-6.3-visit-rules", condition="bsc",
-                                 stage=label, operator=op, seed=seed, cycles=opts.n_cycles,
-                                 model_path=str(model_path),
-                                 controller=tuple(sorted(over.items()))))
-    rows = run_specs(opts, specs)
+    rows = run_specs(opts, visit_rule_specs(opts, model_path))
     done = rows[rows["cycle"] > 0]
     per = done.groupby(["condition", "stage", "operator_id"])["cycle_time_s"].mean()
     manual = per.loc["manual"].droplevel(0)
@@ -259,7 +285,7 @@ def seed_6_3(opts: Options) -> pathlib.Path:
     workspace novices once more counterbalanced with practice on.
     """
     opts = defaults(opts, 8, 3)
-    model_path = learned_model(opts, "skilled")
+    model_path, traces_of = _start_seed_6_3(opts)
     rows = run_specs(opts, paired_stage_specs(opts, model_path, experiment="seed-6.3"))
     per_op = per_operator(rows)
     summary = summary_table(per_op)
@@ -269,7 +295,7 @@ def seed_6_3(opts: Options) -> pathlib.Path:
                                           ("sand_lb_per_min", "sand moved [lb/min]")],
                                  opts.out / "fig_6_11_boxplots.png",
                                  "novices, manual vs BSC (cf. Fig. 6.11)")
-    traces = plots.joint_traces(joint_state_traces(opts, model_path),
+    traces = plots.joint_traces({label: f.result() for label, f in traces_of.items()},
                                 opts.out / "fig_6_10_traces.png")
     ref = DISSERTATION["seed-6.3"]
     lines = [
@@ -358,24 +384,53 @@ def practice_variant(opts: Options, model_path: pathlib.Path) -> list[str]:
     return lines + [""] + order_effect(per_op, po) + [""]
 
 
-def joint_state_traces(opts: Options, model_path: pathlib.Path
-                       ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Novice 0 unassisted, the skilled operator, novice 0 assisted (Fig. 6.10)."""
-    out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+def joint_state_traces(opts: Options, model_path: pathlib.Path) -> dict[str, Future]:
+    """Novice 0 unassisted, the skilled operator, novice 0 assisted (Fig. 6.10).
+
+    Futures of ``(t, q)``, started on the experiment's pool (or computed here without one).
+    """
     cases = [("novice 0, manual", "manual", population(opts, 0), opts.seed_base + 100),
              ("skilled operator", "manual", OperatorSpec(preset="skilled"),
               opts.seed_base + 950),
              ("novice 0 with BSC", "bsc", population(opts, 0), opts.seed_base + 300)]
+    out: dict[str, Future] = {}
     for label, cond, op, seed in cases:
         spec = _spec(opts, experiment="traces", condition=cond, operator=op, seed=seed,
                        cycles=opts.n_cycles,
                        model_path=str(model_path) if cond != "manual" else None)
-        env = make_env(spec)
-        run = run_operator(env, op.build(float(env.unwrapped.dt)),  # type: ignore[attr-defined]
-                           cycles=opts.n_cycles, seed=seed)
-        env.close()
-        out[label] = (run.t, run.q)
+        out[label] = opts.pool.call(joint_trace, spec) if opts.pool is not None else \
+            completed(joint_trace(spec))
     return out
+
+
+def _start_seed_6_3(opts: Options) -> tuple[pathlib.Path, dict[str, Future]]:
+    """Start all of seed-6.3's work in the order it can run; the skilled model's path.
+
+    On a pool that overlaps (:mod:`..pool`), the two demonstrations and their learning
+    run on workers while the novices' manual runs of every section (model-free) fill the
+    rest; the runs over each model are submitted the moment it exists. The report then
+    only waits for what it reads. Without a pool this computes the models in turn, and
+    the sections run their stages as before.
+    """
+    skilled = start_model(opts, "skilled")
+    plan = start_model(opts, "skilled_plan_following", family="plan-following")
+    practice = dataclasses.replace(opts, counterbalance=True, practice_cycles=PRACTICE_CYCLES)
+    placeholder = opts.out / "model_skilled.json"  # manual specs do not read it
+    manual = [s for o, experiment, family in ((opts, "seed-6.3", ""),
+                                              (opts, "seed-6.3-plan", "plan-following"),
+                                              (practice, "seed-6.3-practice", ""))
+              for s in paired_stage_specs(o, placeholder, experiment=experiment,
+                                          family=family) if s.condition == "manual"]
+    submit(opts, manual + visit_rule_specs(opts, None))
+    model_path = skilled.result()
+    traces = joint_state_traces(opts, model_path)
+    submit(opts, paired_stage_specs(opts, model_path, experiment="seed-6.3")
+           + paired_stage_specs(practice, model_path, experiment="seed-6.3-practice")
+           + visit_rule_specs(opts, model_path))
+    plan_path = plan.result()
+    submit(opts, paired_stage_specs(opts, plan_path, experiment="seed-6.3-plan",
+                                    family="plan-following"))
+    return model_path, traces
 
 
 def order_effect(per_op: pd.DataFrame, opts: Options) -> list[str]:
