@@ -6,7 +6,10 @@ Workload: the actions of scripted dig-and-dump cycles (recorded once, replayed),
 soil model cuts, pours and relaxes as in real use. Reported:
 - env steps/s and the real-time factor (simulated s per wall s, one core);
 - ``env.step`` over the raw ``mj_step`` cost of the same substeps, timed inside the very
-  same steps (aim <= 1.3x; Gymnasium's Hopper-v5 is ~1.4x on this machine, FACTS.md);
+  same steps (aim <= 1.3x), on the CPU clock of the thread (``time.thread_time``, so
+  other processes on a loaded machine do not count), next to Gymnasium's Hopper-v5
+  measured the same way in the same run: blocks of v0, v1 and Hopper-v5 interleaved
+  ``--repeats`` times, medians printed with the load average;
 - the soil model's cost per step at two grid resolutions (48 x 64 and 192 x 256 cells)
   and the cells its relaxation visits: per-step soil work touches only the tiles near
   recent changes, so it follows the disturbed area (in cells), not the container's size;
@@ -22,6 +25,8 @@ soil model cuts, pours and relaxes as in real use. Reported:
 from __future__ import annotations
 
 import argparse
+import os
+import statistics
 import time
 from typing import Any
 
@@ -37,7 +42,10 @@ from bsc_gym.envs.quadrotor import world_mujoco as quad_world
 from bsc_gym.envs.ur5_surface import make_material_handling_env, make_surface_tracking_env
 from bsc_gym.human_models import make_operator, run_operator
 
-SOIL_METHODS = ("depth_at", "cut", "deposit", "relax")
+SOIL_METHODS = ("depth_at", "cut", "deposit", "relax", "step")
+#: The clock of every figure: CPU time of this thread (a loaded machine's other
+#: processes do not count; ``time.perf_counter`` would count their time slices).
+CLOCK = time.thread_time
 
 
 def record_actions(cycles: int, make: Any = None) -> np.ndarray:
@@ -69,11 +77,11 @@ class SoilTimer:
             self._saved[name] = fn
 
             def timed(*args: Any, _fn: Any = fn, **kwargs: Any) -> Any:
-                t0 = time.perf_counter()
+                t0 = CLOCK()
                 try:
                     return _fn(*args, **kwargs)
                 finally:
-                    self.seconds += time.perf_counter() - t0
+                    self.seconds += CLOCK() - t0
 
             setattr(SoilGrid, name, timed)
         return self
@@ -84,16 +92,20 @@ class SoilTimer:
 
 
 def replay(env: Any, actions: np.ndarray) -> float:
-    """Wall seconds for ``env.step`` over ``actions`` after a seeded reset."""
+    """CPU seconds (:data:`CLOCK`) for ``env.step`` over ``actions`` after a seeded reset."""
     env.reset(seed=0)
-    t0 = time.perf_counter()
+    t0 = CLOCK()
     for a in actions:
         env.step(a)
-    return time.perf_counter() - t0
+    return CLOCK() - t0
 
 
 class PhysicsTimer:
-    """Accumulates the wall time of the ``mujoco.mj_step`` calls a world module makes."""
+    """Accumulates the CPU time (:data:`CLOCK`) of the ``mujoco.mj_step`` calls a module makes.
+
+    The clock's own cost (~0.6 us a call) splits between the physics and the rest, so
+    the ratio it gives errs high by about 1 us over a step's physics.
+    """
 
     def __init__(self, module: Any = world_mujoco) -> None:
         self.seconds = 0.0
@@ -103,11 +115,11 @@ class PhysicsTimer:
         original = mujoco.mj_step
 
         def timed(*args: Any, **kwargs: Any) -> Any:
-            t0 = time.perf_counter()
+            t0 = CLOCK()
             try:
                 return original(*args, **kwargs)
             finally:
-                self.seconds += time.perf_counter() - t0
+                self.seconds += CLOCK() - t0
 
         self.module.mujoco = _PatchedMujoco(timed)
         return self
@@ -132,25 +144,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args(argv)
 
-    actions = record_actions(args.cycles)
+    actions = excavators(args.cycles, args.repeats)
     steps = len(actions)
-    env = make_trench_load_env()
-    best_env, best_phys = float("inf"), float("inf")
-    for _ in range(args.repeats):
-        with PhysicsTimer() as physics:
-            total = replay(env, actions)
-        if total < best_env:
-            best_env, best_phys = total, physics.seconds
-    per_step = best_env / steps
-    print(f"workload: {steps} steps of {args.cycles} scripted dig-and-dump cycles "
-          f"({steps * env.dt:.1f} s simulated), control {1 / env.dt:.0f} Hz, "
-          f"{env.frame_skip} physics substeps of {env.model.opt.timestep * 1e3:.0f} ms")
-    print(f"env.step: {per_step * 1e6:.0f} us -> {1 / per_step:.0f} steps/s, "
-          f"real-time factor {env.dt / per_step:.0f}x (aim >= 100x)")
-    print(f"of which mj_step x {env.frame_skip}: {best_phys / steps * 1e6:.0f} us -> env.step "
-          f"is {best_env / best_phys:.2f}x its raw physics (aim <= 1.3x)")
-
-    excavator_v1(args.cycles, args.repeats, per_step)
     for shape in ((48, 64), (192, 256)):
         grid_env = make_trench_load_env(config=ExcavatorConfig(grid_shape=shape))
         best_soil, best_total = float("inf"), float("inf")
@@ -175,24 +170,83 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def excavator_v1(cycles: int, repeats: int, v0_per_step: float) -> None:
-    """bsc/ExcavatorTrenchLoad-v1 on its own scripted cycles, against v0's step cost."""
+def hopper_block(env: Any, actions: np.ndarray) -> tuple[float, float]:
+    """CPU seconds of Hopper-v5's ``env.step`` over ``actions`` and of its ``mj_step`` calls.
+
+    Reset (seed 0) whenever it falls; resets are not timed.
+    """
+    from gymnasium.envs.mujoco import mujoco_env
+
+    total = 0.0
+    with PhysicsTimer(mujoco_env) as physics:  # its resets call mj_forward, not mj_step
+        env.reset(seed=0)
+        for a in actions:
+            t0 = CLOCK()
+            _, _, term, trunc, _ = env.step(a)
+            total += CLOCK() - t0
+            if term or trunc:
+                env.reset(seed=0)
+    return total, physics.seconds
+
+
+def hopper_env() -> Any:
+    """Gymnasium's Hopper-v5 (unwrapped: its own step, as ours is timed unwrapped)."""
+    import gymnasium as gym
+
+    return gym.make("Hopper-v5").unwrapped
+
+
+def excavators(cycles: int, repeats: int) -> np.ndarray:
+    """v0 and v1 on their scripted cycles, interleaved with Hopper-v5; prints the figures.
+
+    Each repeat times one block of each (v0, v1, Hopper-v5 on 1500 seeded random
+    actions), so a change in the machine's load hits all three alike; the medians over
+    the repeats are printed, each ratio next to Hopper-v5's from the same run. Returns
+    v0's actions (the soil lines replay them).
+    """
     from bsc_gym.envs.excavator import world_v1
     from bsc_gym.envs.excavator.excavator_v1 import make_trench_load_env_v1
 
-    recorded = record_actions(cycles, make_trench_load_env_v1)
-    env = make_trench_load_env_v1()
-    best_env, best_phys = float("inf"), float("inf")
+    actions = record_actions(cycles)
+    actions_v1 = record_actions(cycles, make_trench_load_env_v1)
+    env, env_v1, hopper = make_trench_load_env(), make_trench_load_env_v1(), hopper_env()
+    hopper_actions = np.random.default_rng(0).uniform(-1, 1, (1500, 3))
+    blocks: dict[str, list[tuple[float, float]]] = {"v0": [], "v1": [], "hopper": []}
     for _ in range(repeats):
+        with PhysicsTimer() as physics:
+            blocks["v0"].append((replay(env, actions), physics.seconds))
         with PhysicsTimer(world_v1) as physics:
-            total = replay(env, recorded)
-        if total < best_env:
-            best_env, best_phys = total, physics.seconds
-    per_step = best_env / len(recorded)
-    print(f"v1 ({len(recorded)} steps of {cycles} scripted cycles): env.step "
-          f"{per_step * 1e6:.0f} us -> real-time factor {env.dt / per_step:.0f}x (aim >= 200x); "
-          f"{best_env / best_phys:.2f}x its raw physics; {per_step / v0_per_step:.2f}x v0's "
-          f"step cost")
+            blocks["v1"].append((replay(env_v1, actions_v1), physics.seconds))
+        blocks["hopper"].append(hopper_block(hopper, hopper_actions))
+
+    def med(name: str, steps: int) -> tuple[float, float, float]:
+        """Median step [s], median physics per step [s], median ratio."""
+        runs = blocks[name]
+        return (statistics.median(t for t, _ in runs) / steps,
+                statistics.median(p for _, p in runs) / steps,
+                statistics.median(t / p for t, p in runs))
+
+    step0, phys0, ratio0 = med("v0", len(actions))
+    step1, phys1, ratio1 = med("v1", len(actions_v1))
+    steph, physh, ratioh = med("hopper", len(hopper_actions))
+    load = os.getloadavg()
+    print(f"CPU clock of this thread, median of {repeats} interleaved blocks; load average "
+          f"{load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+    print(f"Hopper-v5 reference ({len(hopper_actions)} random actions, {hopper.frame_skip} "
+          f"substeps): env.step {steph * 1e6:.0f} us, mj_step {physh * 1e6:.0f} us -> "
+          f"{ratioh:.2f}x its raw physics")
+    print(f"v0 workload: {len(actions)} steps of {cycles} scripted dig-and-dump cycles "
+          f"({len(actions) * env.dt:.1f} s simulated), control {1 / env.dt:.0f} Hz, "
+          f"{env.frame_skip} physics substeps of {env.model.opt.timestep * 1e3:.0f} ms")
+    print(f"v0 env.step: {step0 * 1e6:.0f} us -> {1 / step0:.0f} steps/s, real-time factor "
+          f"{env.dt / step0:.0f}x (aim >= 100x); mj_step x {env.frame_skip}: "
+          f"{phys0 * 1e6:.0f} us -> env.step is {ratio0:.2f}x its raw physics (aim <= 1.3x; "
+          f"Hopper-v5 {ratioh:.2f}x)")
+    print(f"v1 ({len(actions_v1)} steps of {cycles} scripted cycles): env.step "
+          f"{step1 * 1e6:.0f} us -> real-time factor {env_v1.dt / step1:.0f}x (aim >= 200x); "
+          f"{ratio1:.2f}x its raw physics (Hopper-v5 {ratioh:.2f}x); {step1 / step0:.2f}x "
+          f"v0's step cost")
+    return actions
 
 
 def abb(repeats: int) -> None:
