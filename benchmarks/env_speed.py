@@ -276,20 +276,28 @@ def abb(repeats: int) -> None:
 
 
 def timed_replay(label: str, env: Any, actions: np.ndarray, module: Any, repeats: int) -> None:
-    """Print ``env.step`` against its raw physics over ``actions`` (best of ``repeats``)."""
-    best_env, best_phys = float("inf"), float("inf")
-    for _ in range(repeats):
+    """Print ``env.step`` against its raw physics over ``actions``, next to Hopper-v5.
+
+    Interleaved blocks: a replay of ``actions``, then a block of Hopper-v5 timed the same
+    way (:mod:`hopper_reference`), ``max(repeats, 3)`` rounds; medians.
+    """
+    from hopper_reference import Hopper
+
+    hopper = Hopper()
+    ratios, per_step, physics_step = [], [], []
+    for _ in range(max(repeats, 3)):
         with PhysicsTimer(module) as physics:
             total = replay(env, actions)
-        if total < best_env:
-            best_env, best_phys = total, physics.seconds
-    steps = len(actions)
-    per_step = best_env / steps
-    print(f"{label}: {steps} steps, control {1 / env.dt:.0f} Hz, {env.frame_skip} substeps of "
-          f"{env.model.opt.timestep * 1e3:.0f} ms: env.step {per_step * 1e6:.0f} us -> "
-          f"{1 / per_step:.0f} steps/s, real-time factor {env.dt / per_step:.0f}x; raw "
-          f"physics {best_phys / steps * 1e6:.0f} us -> env.step is "
-          f"{best_env / best_phys:.2f}x its raw physics (aim <= 1.3x)")
+        ratios.append(total / physics.seconds)
+        per_step.append(total / len(actions))
+        physics_step.append(physics.seconds / len(actions))
+        hopper.block()
+    step_s = float(np.median(per_step))
+    print(f"{label}: {len(actions)} steps, control {1 / env.dt:.0f} Hz, {env.frame_skip} "
+          f"substeps of {env.model.opt.timestep * 1e3:.0f} ms: env.step {step_s * 1e6:.0f} us "
+          f"-> {1 / step_s:.0f} steps/s, real-time factor {env.dt / step_s:.0f}x; raw physics "
+          f"{np.median(physics_step) * 1e6:.0f} us -> env.step is {np.median(ratios):.2f}x its "
+          f"raw physics (aim <= 1.3x; {hopper.text()})")
 
 
 def ur5(repeats: int) -> None:
