@@ -238,35 +238,139 @@ def add_learn(sub: Any, common: argparse.ArgumentParser) -> None:
 
 def video(args: argparse.Namespace) -> int:
     """Handler of ``bsc-gym video``."""
-    from .video import render_video
-
     try:
-        out = Path(args.out)
-        if out.suffix.lower() != ".mp4":
-            raise ConfigError(f"--out: expected a .mp4 file, got {str(out)!r}")
-        out.parent.mkdir(parents=True, exist_ok=True)
-        done = render_video(args.source, out, episode=args.episode, width=args.width,
-                            height=args.height, fps=args.fps, mode=args.label,
-                            max_steps=args.max_steps)
+        return _video(args)
     except (BscGymError, ValueError, ImportError, OSError) as exc:
         print(f"bsc-gym video: error: {exc}", file=sys.stderr)
         return 2
-    print(f"{done['frames']} frames ({done['steps']} steps, {done['fps']:.1f} fps) written "
-          f"to {done['path']}")
+
+
+def _pair(text: str) -> tuple[str, str]:
+    from ..benchmark.protocol import CONDITIONS
+
+    parts = tuple(s.strip() for s in text.split(","))
+    if len(parts) != 2 or any(p not in CONDITIONS for p in parts) or parts[0] == parts[1]:
+        raise ConfigError(f"--side-by-side: expected LEFT,RIGHT, two different conditions "
+                          f"of {list(CONDITIONS)}, got {text!r}")
+    return parts[0], parts[1]
+
+
+def _source_kind(source: str) -> str:
+    from ..registration import registered_ids
+
+    if source in registered_ids():
+        return "fresh"
+    if source.endswith(".parquet") or (":" in source and not Path(source).exists()):
+        return "stored"
+    return "dataset"
+
+
+def _video(args: argparse.Namespace) -> int:
+    from . import reruns
+    from .video import dataset_episode, render_episodes
+
+    out = Path(args.out)
+    if out.suffix.lower() != ".mp4":
+        raise ConfigError(f"--out: expected a .mp4 file, got {str(out)!r}")
+    if args.frame_png is not None and Path(args.frame_png).suffix.lower() != ".png":
+        raise ConfigError(f"--frame-png: expected a .png file, got {args.frame_png!r}")
+    pair = _pair(args.side_by_side) if args.side_by_side else None
+    kind = _source_kind(args.source)
+    notes: list[str] = []
+    if kind == "dataset":
+        if pair is not None:
+            raise ConfigError("--side-by-side: needs a stored run or an env id (a fresh "
+                              "run), not a recorded dataset")
+        episodes = [dataset_episode(args.source, args.episode, label=args.label)]
+    else:
+        if kind == "stored":
+            spec, stored, _ = reruns.load_stored_run(args.source)
+            first = reruns.simulate(spec)
+            if args.check:
+                notes.append(reruns.check_reproduces(stored, first, f"run {spec.run_id}"))
+            else:
+                diff = reruns.compare_metrics(stored, first.metrics or {})
+                notes.append(f"run {spec.run_id}: not checked (--no-check); "
+                             f"{len(diff)} stored metric(s) differ")
+            cut = None
+        else:
+            spec = reruns.fresh_spec(args.source, condition=args.assist,
+                                     preset=args.operator, population_seed=args.population,
+                                     index=args.index, seed=args.seed, cycles=args.cycles,
+                                     model_path=args.model)
+            cut = args.max_steps
+            first = reruns.simulate(spec, max_steps=cut)
+        episodes = [first]
+        if pair is not None:
+            if spec.condition not in pair:
+                raise ConfigError(f"--side-by-side {args.side_by_side}: the run's condition "
+                                  f"{spec.condition!r} is neither of them")
+            other = pair[1] if spec.condition == pair[0] else pair[0]
+            twin = reruns.simulate(reruns.with_condition(spec, other, args.model),
+                                   max_steps=cut)
+            episodes = [first, twin] if spec.condition == pair[0] else [twin, first]
+    for note in notes:
+        print(note, flush=True)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if args.frame_png is not None:
+        Path(args.frame_png).parent.mkdir(parents=True, exist_ok=True)
+    done = render_episodes(episodes, out, width=args.width, height=args.height, fps=args.fps,
+                           max_steps=args.max_steps, frame_png=args.frame_png,
+                           frame_at=args.frame_at, check=args.check)
+    for ep, steps, checked in zip(episodes, done["steps"], done["checked"], strict=True):
+        what = ("replay reproduces the run's metrics" if checked is True else str(checked))
+        print(f"{ep.label}: {ep.source}, {steps} steps; {what}")
+    print(f"{done['frames']} frames ({done['fps']:.1f} fps, {done['size'][0]}x"
+          f"{done['size'][1]}) written to {done['path']}")
+    if done["frame_png"] is not None:
+        print(f"frame at t = {done['frame_t']:.2f} s saved to {done['frame_png']}")
     return 0
 
 
 def add_video(sub: Any, common: argparse.ArgumentParser) -> None:
     """Declare ``bsc-gym video``."""
-    p = sub.add_parser("video", parents=[common],
-                       help="replay a recorded run (Minari) and render it to MP4 with the HUD")
+    from ..benchmark.protocol import CONDITIONS
+
+    p = sub.add_parser(
+        "video", parents=[common],
+        help="render a recorded, a stored benchmark or a fresh run to MP4 with the HUD "
+             "(optionally manual and BSC side by side)",
+        description="Render SOURCE to MP4 with the HUD. SOURCE is a teleop --record folder "
+                    "or a Minari dataset folder (replayed), a stored bsc-gym bench run "
+                    "(OUT/runs/<run_id>.parquet or OUT:<run_id>; re-simulated from its "
+                    "spec and seed, checked against its stored metrics), or an env id (a "
+                    "fresh run of --operator under --assist). Rendering is headless "
+                    "(MUJOCO_GL=egl).")
     p.add_argument("source", metavar="SOURCE",
-                   help="a teleop --record folder or a Minari dataset folder")
+                   help="a teleop --record folder, a Minari dataset folder, a stored run "
+                        "(.parquet or OUT:RUN_ID), or an env id")
     p.add_argument("--out", required=True, metavar="FILE.mp4")
-    p.add_argument("--episode", type=int, default=0)
-    p.add_argument("--width", type=int, default=480)
-    p.add_argument("--height", type=int, default=360)
+    p.add_argument("--side-by-side", nargs="?", const="manual,bsc", default=None,
+                   metavar="LEFT,RIGHT",
+                   help="two panes, the same operator and seed under two conditions "
+                        "(default manual,bsc)")
+    p.add_argument("--frame-png", default=None, metavar="FILE.png",
+                   help="also save one frame (at --frame-at) as a PNG")
+    p.add_argument("--frame-at", type=float, default=None, metavar="T",
+                   help="time of that frame [s] (default: half the shortest run)")
+    p.add_argument("--assist", choices=CONDITIONS, default="manual",
+                   help="fresh run: the condition (bsc, bsc_sa need --model)")
+    p.add_argument("--model", default=None, metavar="MODEL",
+                   help="learned subgoal model JSON for an assisted fresh or twin run")
+    p.add_argument("--operator", default="novice", help="fresh run: operator preset")
+    p.add_argument("--population", type=int, default=None, metavar="SEED",
+                   help="fresh run: member --index of the novice population of SEED")
+    p.add_argument("--index", type=int, default=0)
+    p.add_argument("--seed", type=int, default=20000, help="fresh run: env seed")
+    p.add_argument("--cycles", type=int, default=1, help="fresh run: task cycles")
+    p.add_argument("--no-check", dest="check", action="store_false",
+                   help="render even if the re-simulation or a replay does not give the "
+                        "stored metrics")
+    p.add_argument("--episode", type=int, default=0, help="dataset: which episode")
+    p.add_argument("--width", type=int, default=480, help="one pane's width [px]")
+    p.add_argument("--height", type=int, default=360, help="one pane's scene height [px]")
     p.add_argument("--fps", type=float, default=30.0, help="highest frame rate")
-    p.add_argument("--label", default="replay", help="the HUD's mode label")
-    p.add_argument("--max-steps", type=int, default=None)
+    p.add_argument("--label", default="replay", help="dataset: the HUD's mode label")
+    p.add_argument("--max-steps", type=int, default=None,
+                   help="render at most N steps (a fresh run also stops there)")
     p.set_defaults(func=video)

@@ -75,16 +75,28 @@ def status_from_info(info: dict[str, Any], *, mode: str, device: str,
 
 
 class LiveView:
-    """A pygame window (or an off-screen surface, headless) of ``width x height + HUD``."""
+    """A pygame window (or an off-screen surface, headless) of ``width x height + HUD``.
 
-    def __init__(self, width: int, height: int, title: str = "bsc-gym teleop") -> None:
-        """Open the window; the device's name belongs in ``title``."""
+    With ``surface`` (e.g. one pane of a side-by-side video, a subsurface of the
+    window) it draws there and leaves the display alone: no window, no flip.
+    """
+
+    def __init__(self, width: int, height: int, title: str = "bsc-gym teleop",
+                 surface: Any = None) -> None:
+        """Open the window (or take ``surface``); the device's name belongs in ``title``."""
         import pygame
 
         self.pygame = pygame
         self.size = (int(width), int(height) + HUD_HEIGHT)
-        self.screen = pygame.display.set_mode(self.size)
-        pygame.display.set_caption(title)
+        self.owns_display = surface is None
+        if surface is None:
+            self.screen = pygame.display.set_mode(self.size)
+            pygame.display.set_caption(title)
+        else:
+            if tuple(surface.get_size()) != self.size:
+                raise ValueError(f"surface: expected size {self.size}, got "
+                                 f"{tuple(surface.get_size())}")
+            self.screen = surface
         self.font = pygame.font.Font(None, 20)
         #: the authority bar's length [px]
         self.bar_width = max(40, min(200, self.size[0] - AUTHORITY_BAR_X - 50))
@@ -119,7 +131,8 @@ class LiveView:
             self._text("-", bx + bw + 6, y0 + 23, grey)
         self._text(f"cycle {status.cycles}   t {status.t:.1f} s   {status.metric}",
                    6, y0 + 44, grey)
-        pg.display.flip()
+        if self.owns_display:
+            pg.display.flip()
 
     def _text(self, text: str, x: int, y: int, colour: tuple[int, int, int]) -> None:
         self.screen.blit(self.font.render(text, True, colour), (x, y))

@@ -92,7 +92,8 @@ def test_video_replays_a_recording_to_mp4(pygame, tmp_path, capsys):
     mp4 = tmp_path / "run.mp4"
     assert main(["video", str(out), "--out", str(mp4), "--width", "96", "--height",
                  "72"]) == 0
-    assert "11 frames (10 steps, 20.0 fps)" in capsys.readouterr().out
+    text = capsys.readouterr().out
+    assert "episode 0, 10 steps" in text and "11 frames (20.0 fps, 96x136)" in text, text
     reader = imageio_ffmpeg.read_frames(str(mp4))
     meta = reader.__next__()
     frames = list(reader)
