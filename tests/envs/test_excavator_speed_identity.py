@@ -81,3 +81,47 @@ def test_scripted_cycle_exercises_the_soil():
     assert {"dig", "dump", "cycle_complete"} <= events
     assert info["metrics"]["truck_load_kg"] > 0.1
     assert max(relaxed) > 0
+
+
+def test_earthmoving_factors_match_numpy_interp():
+    """The float interpolation of the FEE factors is np.interp's arithmetic, bit for bit."""
+    import numpy as np
+
+    from bsc_gym.envs.excavator.soil import EarthmovingEquation, SoilConfig
+
+    for cfg in (SoilConfig(), SoilConfig(cohesion_pa=2000.0, adhesion_pa=500.0,
+                                         surcharge_pa=100.0, friction_angle_deg=40.0)):
+        fee = EarthmovingEquation(cfg)
+        rng = np.random.default_rng(0)
+        rakes = np.concatenate([rng.uniform(0.0, 2.0, 5000), fee.rakes,
+                                np.nextafter(fee.rakes, 0.0), np.nextafter(fee.rakes, 9.0)])
+        for rake in rakes:
+            r = min(max(float(rake), fee.RAKE_MIN), fee.RAKE_MAX)
+            expected = [float(np.interp(r, fee.rakes, fee.table[:, k])) for k in range(4)]
+            assert list(fee.factors(float(rake))) == expected, rake
+
+
+def test_soil_version_bumps_only_on_change():
+    """Settled soil keeps its version (the profile and volume caches hold); a cut bumps it."""
+    import gymnasium as gym
+    import numpy as np
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        env = gym.make("bsc/ExcavatorTrenchLoad-v0")
+    env.reset(seed=0)
+    soil = env.unwrapped.world.soil
+    for _ in range(5):  # bucket above the soil, nothing moves
+        env.step(np.zeros(4))
+    version, heights = soil.version, soil.h.copy()
+    for _ in range(5):
+        env.step(np.zeros(4))
+    assert soil.version == version and np.array_equal(soil.h, heights)
+    center = env.unwrapped.world._edge[0]
+    before = soil.volume_m3()
+    cut = soil.cut(center + [0, 0, -0.3], center + [-0.05, 0, -0.3], np.array([0.0, 1.0]),
+                   1.0)
+    assert cut > 0 and soil.version > version
+    assert soil.volume_m3() == float((soil.h - soil.spec.floor_z_m).sum()
+                                     * soil.spec.cell_area_m2) < before
+    env.close()

@@ -292,13 +292,13 @@ class SoilGrid:
 
     def window(self, x_lo: float, x_hi: float, y_lo: float, y_hi: float,
                margin: int = 1) -> tuple[int, int, int, int]:
-        """Row/column bounds ``(r0, r1, c0, c1)`` (exclusive) of the cells over a box."""
-        s = self.spec
-        c0 = int(math.floor((x_lo - s.x0_m) / s.dx_m)) - margin
-        c1 = int(math.ceil((x_hi - s.x0_m) / s.dx_m)) + margin + 1
-        r0 = int(math.floor((y_lo - s.y0_m) / s.dy_m)) - margin
-        r1 = int(math.ceil((y_hi - s.y0_m) / s.dy_m)) + margin + 1
-        return max(r0, 0), min(r1, s.ny), max(c0, 0), min(c1, s.nx)
+        """Row/column bounds ``(r0, r1, c0, c1)`` (exclusive) of the cells over a box.
+
+        ``floor``/``ceil`` of the box's edges in cells, widened by ``margin`` and clipped
+        to the grid (compiled: :func:`~.soil_kernels.window`).
+        """
+        return kernels.window(float(x_lo), float(x_hi), float(y_lo), float(y_hi), margin,
+                              self.params, self.spec.ny, self.spec.nx)
 
     def _mark(self, r0: int, r1: int, c0: int, c1: int) -> None:
         """Rows ``r0:r1``, columns ``c0:c1`` may be out of equilibrium: unsettle their tiles.

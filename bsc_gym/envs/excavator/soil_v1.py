@@ -265,11 +265,17 @@ class SoilGridV1(SoilGrid):
 
     # -------------------------------------------------------------- bookkeeping
     def volume_m3(self) -> float:
-        """Bank volume of the soil above the floor [m³] (mass / bank density)."""
-        s = self.spec
-        f_sum, h_sum = float(self.f.sum()), float(self.h.sum())
-        return ((f_sum - s.floor_z_m * self.f.size) + (h_sum - f_sum) / self.swell) * \
-            s.cell_area_m2
+        """Bank volume of the soil above the floor [m³] (mass / bank density).
+
+        Cached until the heights change (:attr:`version`).
+        """
+        if self._volume_key != self.version:
+            s = self.spec
+            f_sum, h_sum = float(self.f.sum()), float(self.h.sum())
+            self._volume = ((f_sum - s.floor_z_m * self.f.size) + (h_sum - f_sum) /
+                            self.swell) * s.cell_area_m2
+            self._volume_key = self.version
+        return self._volume
 
     def loose_m3(self) -> float:
         """Geometric volume of the loose layer [m³]."""
