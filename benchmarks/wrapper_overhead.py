@@ -1,4 +1,4 @@
-"""Cost of the shared-control wrapper, as a ratio against the bare env in the same run.
+"""Cost of the shared-control wrapper, as ratios against references in the same run.
 
     python benchmarks/wrapper_overhead.py
 
@@ -6,14 +6,26 @@ Replays the same joystick actions (a skilled operator's, recorded once) through
 ``BlendedSharedControl`` (``manual``, ``bsc``, ``bsc_sa``, with a learned model) over
 ``bsc/ExcavatorTrenchLoad-v0`` and times, in the very same steps, the wrapped step and
 the env step inside it: the ratio is the wrapper's cost on its own workload (assistance
-changes the trajectory, so a separate bare replay would not be the same work). Aim:
-wrapped step <= 1.2x the env step.
+changes the trajectory, so a separate bare replay would not be the same work). Aim
+(issue #18): wrapped step <= 1.15x the env step in every mode.
+
+Printed next to each figure, measured the same way in the same run: Gymnasium's own
+``ClipAction`` and ``RescaleAction`` wrappers over the same env (the cost of a trivial
+action wrapper), ``SyncVectorEnv`` over two copies (its step over the two env steps
+inside it; it merges the rich ``info``), the same ``SyncVectorEnv`` over Hopper-v5, and
+Hopper-v5's own ``env.step`` over its ``mj_step``. Interleaved rounds (each measurement
+once per round), medians of ``--repeats`` (>= 3) rounds; the load average is printed.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import statistics
+import sys
 import time
+from collections.abc import Callable
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -22,11 +34,18 @@ from bsc_gym.human_models import make_operator, record_demonstration
 from bsc_gym.shared_control import learn_subgoals
 from bsc_gym.wrappers import BlendedSharedControl
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from hopper_reference import Hopper  # noqa: E402
+
+ENV_ID = "bsc_gym:bsc/ExcavatorTrenchLoad-v0"
+
 
 class InnerTimer(gym.Wrapper):
     """Accumulates the wall time of the env steps below the wrapper under test."""
 
-    seconds = 0.0
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.seconds = 0.0
 
     def step(self, action):  # noqa: D102
         t0 = time.perf_counter()
@@ -35,31 +54,81 @@ class InnerTimer(gym.Wrapper):
         return out
 
 
-def replay(env: gym.Env, inner: InnerTimer, actions: np.ndarray) -> tuple[float, float]:
+def replay(env: gym.Env, inners: list[InnerTimer], actions: np.ndarray) -> tuple[float, float]:
     """(wrapped, inner) wall time per step over the recorded actions."""
     env.reset(seed=0)
-    inner.seconds = 0.0
+    for inner in inners:
+        inner.seconds = 0.0
     t0 = time.perf_counter()
     for a in actions:
         env.step(a)
-    return (time.perf_counter() - t0) / len(actions), inner.seconds / len(actions)
+    wrapped = time.perf_counter() - t0
+    return wrapped / len(actions), sum(i.seconds for i in inners) / len(actions)
+
+
+def timed(make: Callable[[list[InnerTimer]], gym.Env], actions: np.ndarray
+          ) -> Callable[[], tuple[float, float]]:
+    """A block: build once, then each call replays ``actions`` -> (wrapped, inner) s/step."""
+    inners: list[InnerTimer] = []
+    env = make(inners)
+    return lambda: replay(env, inners, actions)
+
+
+def inner(env_id: str, inners: list[InnerTimer]) -> InnerTimer:
+    """``gym.make(env_id)`` under an :class:`InnerTimer` (recorded in ``inners``)."""
+    timer = InnerTimer(gym.make(env_id))
+    inners.append(timer)
+    return timer
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args(argv)
-    env_id = "bsc_gym:bsc/ExcavatorTrenchLoad-v0"
-    demo = record_demonstration(gym.make(env_id), make_operator("skilled"), 3, seed=7)
+    demo = record_demonstration(gym.make(ENV_ID), make_operator("skilled"), 3, seed=7)
     model = learn_subgoals(demo, window=10, gamma=0.3, min_size=5)
     actions = demo.u.astype(np.float32)
-    print(f"{len(actions)} steps; model with {model.n_subgoals} subgoals")
+    rng = np.random.default_rng(0)
+    hopper_actions = rng.uniform(-1, 1, (len(actions), 2, 3))
+    blocks: dict[str, Callable[[], tuple[float, float]]] = {
+        mode: timed(lambda i, m=mode: BlendedSharedControl(inner(ENV_ID, i), model, mode=m),
+                    actions)
+        for mode in ("manual", "bsc", "bsc_sa")}
+    blocks["ClipAction"] = timed(lambda i: gym.wrappers.ClipAction(inner(ENV_ID, i)), actions)
+    blocks["RescaleAction"] = timed(
+        lambda i: gym.wrappers.RescaleAction(inner(ENV_ID, i), -1.0, 1.0), actions)
+    blocks["SyncVectorEnv x2"] = timed(
+        lambda i: gym.vector.SyncVectorEnv([lambda: inner(ENV_ID, i)] * 2),
+        np.repeat(actions[:, None, :], 2, axis=1))
+    blocks["SyncVectorEnv x2 Hopper"] = timed(
+        lambda i: gym.vector.SyncVectorEnv([lambda: inner("Hopper-v5", i)] * 2),
+        hopper_actions)
+    hopper = Hopper()
+    runs: dict[str, list[tuple[float, float]]] = {name: [] for name in blocks}
+    for _ in range(max(args.repeats, 3)):
+        for name, block in blocks.items():
+            runs[name].append(block())
+        hopper.block()
+
+    def figures(name: str) -> tuple[float, float, float]:
+        wrapped = statistics.median(w for w, _ in runs[name])
+        env_s = statistics.median(e for _, e in runs[name])
+        return wrapped, env_s, statistics.median(w / e for w, e in runs[name])
+
+    clip, rescale = figures("ClipAction")[2], figures("RescaleAction")[2]
+    print(f"{len(actions)} steps; model with {model.n_subgoals} subgoals; load average "
+          f"{os.getloadavg()[0]:.1f}; medians of {len(hopper.ratios)} interleaved rounds")
     for mode in ("manual", "bsc", "bsc_sa"):
-        inner = InnerTimer(gym.make(env_id))
-        env = BlendedSharedControl(inner, model, mode=mode)
-        wrapped, env_s = min(replay(env, inner, actions) for _ in range(args.repeats))
+        wrapped, env_s, ratio = figures(mode)
         print(f"BlendedSharedControl({mode:6s}): {wrapped * 1e6:.0f} us per step, of which "
-              f"env.step {env_s * 1e6:.0f} us -> {wrapped / env_s:.2f}x (aim <= 1.2x)")
+              f"env.step {env_s * 1e6:.0f} us -> {ratio:.2f}x (aim <= 1.15x; same env "
+              f"under Gymnasium's ClipAction {clip:.2f}x, RescaleAction {rescale:.2f}x)")
+    wrapped, env_s, ratio = figures("SyncVectorEnv x2")
+    ref = figures("SyncVectorEnv x2 Hopper")[2]
+    print(f"SyncVectorEnv of 2 excavators: {wrapped * 1e6:.0f} us per step, of which the 2 "
+          f"env.steps {env_s * 1e6:.0f} us -> {ratio:.2f}x (SyncVectorEnv of 2 Hopper-v5 in "
+          f"the same run: {ref:.2f}x)")
+    print(f"reference: {hopper.text()} (env.step over its mj_step)")
     return 0
 
 
