@@ -167,6 +167,7 @@ class TrenchLoadTask:
         self.cycles_limit: int | None = None
         self._sim = False
         self._last_profile: Any = None
+        self._obs_dofs: DofSet | None = None
 
     # -------------------------------------------------------------- Task hooks
     def bind(self, world: World) -> None:
@@ -232,10 +233,28 @@ class TrenchLoadTask:
         swing = self.dofs.dofs[0]
         angle = (2 * (self.hazard_angle - swing.low) / (swing.high - swing.low) - 1
                  if visible else 0.0)
-        obs = np.concatenate([self.dofs.normalize(state.q), self.dofs.normalize_rate(state.qd),
-                              (state.sensors["fill"],), profile * (-1.0 / self.depth),
-                              (float(visible), angle)])
+        if self._obs_dofs is not self.dofs:
+            self._observation_buffers()
+        # the concatenation of the docstring, written into one preallocated float64 row:
+        # q normalized as DofSet.normalize does, qd as normalize_rate, the profile scaled
+        obs = self._obs  # views taken here: a pickled or copied task keeps only the row
+        q, qd, prof = obs[0:4], obs[4:8], obs[9:17]
+        np.subtract(state.q, self._obs_mid, out=q)
+        np.divide(q, self._obs_half, out=q)
+        np.divide(state.qd, self.dofs.max_rate, out=qd)
+        np.multiply(profile, -1.0 / self.depth, out=prof)
+        obs[8] = state.sensors["fill"]
+        obs[17] = float(visible)
+        obs[18] = angle
         return np.clip(obs, OBS_LOW, OBS_HIGH).astype(np.float32)
+
+    def _observation_buffers(self) -> None:
+        """The float64 row :meth:`observe` fills and the DOF normalization."""
+        dofs = self.dofs
+        self._obs = np.zeros(OBS_LOW.size)
+        self._obs_mid = 0.5 * (dofs.low + dofs.high)  # DofSet's own expressions
+        self._obs_half = 0.5 * (dofs.high - dofs.low)
+        self._obs_dofs = dofs
 
     def update(self, state: State, clipped: int) -> Step:
         """Advance events and metrics over one control period."""
