@@ -270,6 +270,7 @@ RUNS: dict[str, Callable[[int], str]] = {
     "abb skilled game controller": _abb,
     "quadrotor skilled 2 laps": lambda n: _quadrotor(10 * n, {"laps": 2}),
     "abb skilled until the lift": lambda n: _abb(5 * n),
+    "ur5-surface skilled isna, the L": lambda n: _ur5_surface(10 * n),
     "bsc manual": lambda n: _blended("manual", n),
     "bsc bsc": lambda n: _blended("bsc", n),
     "bsc bsc_sa": lambda n: _blended("bsc_sa", n),

@@ -9,7 +9,7 @@ How the golden file was made: ``data/generic_golden_digests.json`` holds the dig
 the script's original definition) and ``RUNS[name](300)`` (operator-driven rollouts, the
 pick-and-place, the wrapper in each mode; every ``step``/``reset`` output hashed with
 dtypes) — computed with the code BEFORE the issue-#18 optimizations (commit
-``6730861``, recorded in the file; the two long runs were computed from a
+``6730861``, recorded in the file; the long runs were computed from a
 worktree of that commit). A digest that stops matching means a behaviour
 change: find it, do not regenerate the file. The file may be updated only together with
 a version bump (``bsc_gym.__version__``) that announces changed trajectories; the test

@@ -59,16 +59,39 @@ class SurfaceTaskConfig:
 
 def distance_to_polyline(p: FloatArray, corners: FloatArray) -> tuple[float, float]:
     """``(distance, arc position)`` of the 2-D point ``p`` from/along the polyline."""
-    best, along, walked = math.inf, 0.0, 0.0
-    for a, b in zip(corners[:-1], corners[1:], strict=True):
-        ab = b - a
-        length = float(np.linalg.norm(ab))
-        t = min(max(float((p - a) @ ab) / (length * length), 0.0), 1.0)
-        d = float(np.linalg.norm(p - (a + t * ab)))
-        if d < best:
-            best, along = d, walked + t * length
-        walked += length
-    return best, along
+    return Polyline(corners).distance(p)
+
+
+def _norm(v: FloatArray) -> float:
+    """``float(np.linalg.norm(v))`` of a real 1-D array, as numpy computes it."""
+    return math.sqrt(v.dot(v))
+
+
+class Polyline:
+    """A polyline's segments, prepared once: the per-step distance does only the rest.
+
+    Same arithmetic as the direct loop (``ab = b - a``, ``|ab|``, the projection and
+    the distance), so the same floats.
+    """
+
+    def __init__(self, corners: FloatArray) -> None:
+        self.segments = []
+        for a, b in zip(corners[:-1], corners[1:], strict=True):
+            ab = b - a
+            length = _norm(ab)
+            self.segments.append((a, ab, length, length * length))
+
+    def distance(self, p: FloatArray) -> tuple[float, float]:
+        """``(distance, arc position)`` of the 2-D point ``p`` from/along the polyline."""
+        best, along, walked = math.inf, 0.0, 0.0
+        for a, ab, length, length_sq in self.segments:
+            t = float((p - a) @ ab) / length_sq
+            t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)  # min(max(t, 0), 1)
+            d = _norm(p - (a + t * ab))
+            if d < best:
+                best, along = d, walked + t * length
+            walked += length
+        return best, along
 
 
 @dataclass(frozen=True)
@@ -138,6 +161,7 @@ class SurfaceTask:
     def __init__(self, config: SurfaceTaskConfig | None = None) -> None:
         self.config = config if config is not None else SurfaceTaskConfig()
         self.corners = np.asarray(self.config.corners_m, dtype=np.float64)
+        self._polyline = Polyline(self.corners)
         self.length = float(np.sum(np.linalg.norm(np.diff(self.corners, axis=0), axis=1)))
         self.action_space = gym.spaces.Box(-1.0, 1.0, (6,), dtype=np.float32)
         self.observation_space = gym.spaces.Box(-OBS_BOUND, OBS_BOUND, (OBS_DIM,),
@@ -226,7 +250,7 @@ class SurfaceTask:
                 met.steps_within_band += 1
                 band = 1.0
         if drawing and not self.done:
-            dist, along = distance_to_polyline(uv, self.corners)
+            dist, along = self._polyline.distance(uv)
             self.trace.append((u, s))
             met.trace_points += 1
             met.deviation_sum_m += dist
@@ -242,10 +266,10 @@ class SurfaceTask:
             if along > met.progress_m and not outside:
                 progress = along - met.progress_m
                 met.progress_m = along
-            if not self.corner_reached and np.linalg.norm(uv - self.corners[1]) <= cfg.reach_m:
+            if not self.corner_reached and _norm(uv - self.corners[1]) <= cfg.reach_m:
                 self.corner_reached = True
                 events.append("corner")
-            if self.corner_reached and np.linalg.norm(uv - self.corners[2]) <= cfg.reach_m:
+            if self.corner_reached and _norm(uv - self.corners[2]) <= cfg.reach_m:
                 self.done = True
                 met.completion_time_s = state.t - self._t0
                 events += ["path_complete", "cycle_complete"]
