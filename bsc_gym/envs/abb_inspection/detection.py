@@ -55,7 +55,7 @@ def project(model: mujoco.MjModel, data: mujoco.MjData, cam: int,
     out: Detections = {}
     geomid = np.zeros(1, dtype=np.int32)
     for obj in objects:
-        site = model.site(obj.name).id
+        site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, obj.name)
         p = data.site_xpos[site]
         c = R.T @ (p - pos)
         depth = -float(c[2])

@@ -126,6 +126,7 @@ class InspectionTask:
         cfg = self.config
         p1 = cam + cfg.path_m[0] * R[:, 0]
         self.path = np.array([cam, p1, p1 + cfg.path_m[1] * R[:, 1]])
+        self._segments_of: FloatArray | None = None
         self._t0 = t0
         self.phase = "centre"  # centre -> inspect -> grasp
         self._sq, self._n = 0.0, 0
@@ -136,11 +137,16 @@ class InspectionTask:
         self._clipped = 0
 
     def _path_distance(self, p: FloatArray) -> float:
+        if self._segments_of is not self.path:  # the path's segments, once per episode
+            self._segments_of = self.path
+            self._segments = [(a, b - a, float((b - a) @ (b - a)))
+                              for a, b in zip(self.path[:-1], self.path[1:], strict=True)]
         best = math.inf
-        for a, b in zip(self.path[:-1], self.path[1:], strict=True):
-            ab = b - a
-            t = min(max(float((p - a) @ ab) / float(ab @ ab), 0.0), 1.0)
-            best = min(best, float(np.linalg.norm(p - (a + t * ab))))
+        for a, ab, ab_sq in self._segments:
+            t = float((p - a) @ ab) / ab_sq
+            t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)  # min(max(t, 0), 1)
+            v = p - (a + t * ab)
+            best = min(best, math.sqrt(v.dot(v)))  # np.linalg.norm's arithmetic
         return best
 
     def update(self, state: State, clipped: int) -> Step:
@@ -164,7 +170,8 @@ class InspectionTask:
         if self.phase == "inspect":
             self._path_sum += self._path_distance(s["tip"])
             self._path_n += 1
-            if np.linalg.norm(s["tip"] - self.path[-1]) <= cfg.reach_m:
+            to_end = s["tip"] - self.path[-1]
+            if math.sqrt(to_end.dot(to_end)) <= cfg.reach_m:  # np.linalg.norm's arithmetic
                 self.phase = "grasp"
                 events.append("inspected")
                 terms["reward_inspected"] = 1.0
