@@ -39,6 +39,32 @@ def _declared_dim(operator: Any) -> int | None:
     return None
 
 
+#: How the agent's action combines with the operator's input (see :func:`combine`).
+ASSISTS = ("additive", "blend", "replace")
+
+
+def combine(assist: str, u_h: np.ndarray, a: np.ndarray, residual_scale: float = 1.0
+            ) -> np.ndarray:
+    """The command that reaches the env from the operator's ``u_h`` and the agent's ``a``.
+
+    - ``additive`` (a residual copilot, Schaff & Walter 2020):
+      ``u = clip(u_h + s a, -1, 1)`` with ``s = residual_scale``, so an untrained copilot
+      (``a`` near 0) leaves the operator alone;
+    - ``blend``: ``a = [w, a_1..a_m]``, ``w`` in [-1, 1] mapped to [0, 1]:
+      ``u = (1 - w) u_h + w a_{1..m}``;
+    - ``replace`` (a Reddy, Dragan & Levine 2018 copilot: it sees ``u_h`` and outputs the
+      command itself): ``u = a``.
+    """
+    if assist == "additive":
+        return np.clip(u_h + residual_scale * a, -1.0, 1.0)
+    if assist == "blend":
+        w = 0.5 * (a[0] + 1.0)
+        return (1.0 - w) * u_h + w * a[1:]
+    if assist == "replace":
+        return np.clip(a, -1.0, 1.0)
+    raise ValueError(f"assist: expected one of {list(ASSISTS)}, got {assist!r}")
+
+
 class OperatorInTheLoop(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """Embeds a (synthetic) operator so that an RL agent learns to assist it.
 
@@ -48,7 +74,16 @@ class OperatorInTheLoop(gym.Wrapper, gym.utils.RecordConstructorArgs):
     - ``assist="additive"``: action in [-1, 1]^m is added to the operator's input
       (clipped);
     - ``assist="blend"``: action ``[w, a_1..a_m]``, ``w`` in [-1, 1] mapped to a weight in
-      [0, 1]: ``u = (1 - w) u_h + w a``.
+      [0, 1]: ``u = (1 - w) u_h + w a``;
+    - ``assist="replace"``: the action is the command (a Reddy-style copilot that sees
+      ``u_h`` in its observation); see :func:`combine`.
+
+    With ``residual_scale`` s < 1 an additive copilot's action is scaled before it is
+    added (``u = clip(u_h + s a)``), so a freshly initialised policy (PPO's Gaussian has
+    std 1 at the start) perturbs the operator by about s, not by a whole stick range.
+    ``deviation_penalty`` lambda > 0 subtracts ``lambda * mean((u - u_h)^2)`` from the
+    reward each step (``info["reward_deviation"]``, next to the env's own reward terms): Reddy et
+    al.'s preference for commands close to the pilot's, as a soft cost.
 
     The observation is the env's observation followed by the operator's input ``u_h``
     (what a copilot can know), and ``info["u_h"]`` carries it too (a fresh array).
@@ -78,16 +113,22 @@ class OperatorInTheLoop(gym.Wrapper, gym.utils.RecordConstructorArgs):
         env: the task env (its action space a 1-D Box).
         operator: the operator, or its ``OperatorSpec`` / dict form; reset with the env's
             seed and ``plan``. Its action dimension must equal the env's.
-        assist: ``"additive"`` or ``"blend"``.
+        assist: ``"additive"``, ``"blend"`` or ``"replace"``.
+        residual_scale: s in (0, 1] of the additive assist (1: the action as is).
+        deviation_penalty: lambda >= 0 of the deviation-from-operator cost.
 
     Raises:
-        ValueError: for a bad ``env``, ``assist`` or ``operator``, and (here or on the
-            first ``reset``) when the operator's action dimension differs from the env's.
+        ValueError: for a bad ``env``, ``assist``, ``residual_scale``,
+            ``deviation_penalty`` or ``operator``, and (here or on the first ``reset``)
+            when the operator's action dimension differs from the env's or it cannot read
+            the env's observation.
     """
 
     def __init__(self, env: gym.Env, operator: Operator | Mapping[str, Any] | Any,
-                 assist: str = "additive") -> None:
+                 assist: str = "additive", residual_scale: float = 1.0,
+                 deviation_penalty: float = 0.0) -> None:
         from ..human_models.spec import OperatorSpec
+        from ..validation import check_real
 
         spec = None
         if isinstance(operator, (Mapping, OperatorSpec)):
@@ -99,13 +140,18 @@ class OperatorInTheLoop(gym.Wrapper, gym.utils.RecordConstructorArgs):
         recorded = operator if spec is None else {
             f.name: [list(p) for p in getattr(spec, f.name)] if f.name == "overrides"
             else getattr(spec, f.name) for f in dataclasses.fields(spec)}
-        gym.utils.RecordConstructorArgs.__init__(self, operator=recorded, assist=assist)
+        gym.utils.RecordConstructorArgs.__init__(self, operator=recorded, assist=assist,
+                                                 residual_scale=residual_scale,
+                                                 deviation_penalty=deviation_penalty)
         gym.Wrapper.__init__(self, env)
         space = env.action_space
         if not isinstance(space, gym.spaces.Box) or len(space.shape) != 1:
             raise ValueError(f"env: expected a 1-D Box action space, got {space}")
-        if assist not in ("additive", "blend"):
-            raise ValueError(f"assist: expected 'additive' or 'blend', got {assist!r}")
+        if assist not in ASSISTS:
+            raise ValueError(f"assist: expected one of {list(ASSISTS)}, got {assist!r}")
+        self.residual_scale = check_real("residual_scale", residual_scale, low=0.0, high=1.0,
+                                         low_open=True)
+        self.deviation_penalty = check_real("deviation_penalty", deviation_penalty, low=0.0)
         obs_space = env.observation_space
         if not isinstance(obs_space, gym.spaces.Box) or len(obs_space.shape) != 1:
             raise ValueError(f"env: expected a 1-D Box observation space, got {obs_space}")
@@ -137,7 +183,14 @@ class OperatorInTheLoop(gym.Wrapper, gym.utils.RecordConstructorArgs):
                 f"has {m} (is it an operator for this task?)")
 
     def _act(self, obs: Any, info: dict[str, Any]) -> np.ndarray:
-        u_h = np.asarray(self.operator.act(obs, info), dtype=np.float64)
+        try:
+            raw = self.operator.act(obs, info)
+        except (ValueError, IndexError) as exc:  # numpy shape errors inside the operator
+            shape = np.shape(obs)
+            raise ValueError(self._mismatch(
+                self.operator, f"failed on the env's observation of shape {shape} ({exc})"
+            )) from exc
+        u_h = np.asarray(raw, dtype=np.float64)
         if u_h.shape != (self._m,):
             raise ValueError(self._mismatch(self.operator, f"produced an action of shape "
                                                            f"{u_h.shape}"))
@@ -158,16 +211,16 @@ class OperatorInTheLoop(gym.Wrapper, gym.utils.RecordConstructorArgs):
         space = self.action_space
         assert isinstance(space, gym.spaces.Box)
         a, _ = check_action(action, space)
-        if self.assist == "additive":
-            u = np.clip(self._u_h + a, -1.0, 1.0)
-        else:
-            w = 0.5 * (a[0] + 1.0)
-            u = (1.0 - w) * self._u_h + w * a[1:]
+        u = combine(self.assist, self._u_h, a, self.residual_scale)
         obs, reward, terminated, truncated, info = self.env.step(
             u.astype(self.env.action_space.dtype))
         u_h_applied = self._u_h.copy()
         self._u_h = self._act(obs, info)
         info = {**info, "u_h": u_h_applied}
+        if self.deviation_penalty > 0.0:
+            cost = -self.deviation_penalty * float(np.mean((u - u_h_applied) ** 2))
+            info["reward_deviation"] = cost
+            reward = float(reward) + cost
         return self._augment(obs), reward, terminated, truncated, info
 
     def _augment(self, obs: Any) -> np.ndarray:

@@ -20,6 +20,7 @@ import numpy as np
 from ...validation import FloatArray, check_real
 from ..core import SOIL, DofSet, Plan, State, Step, World, option_count
 from .kinematics import ArmGeometry
+from .reward import ExcavatorReward, check_reward
 from .site import SiteLayout
 
 #: Names of the plan's subgoals, in the order of one cycle.
@@ -63,6 +64,8 @@ class TaskConfig:
         hazard_duration_s: how long it stays [s].
         hazard_swing_rad: range of its swing angle [rad].
         hazard_half_width_rad: angular half width of the region it blocks [rad].
+        reward: ``"default"`` (the ``reward_*`` weights above) or ``"dense"`` (for
+            learning; see :mod:`bsc_gym.envs.excavator.reward`).
     """
 
     dump_quiet_s: float = 0.5
@@ -80,8 +83,10 @@ class TaskConfig:
     hazard_duration_s: float = 10.0
     hazard_swing_rad: tuple[float, float] = (0.5, 1.1)
     hazard_half_width_rad: float = 0.12
+    reward: str = "default"
 
     def __post_init__(self) -> None:
+        check_reward(self.reward)
         check_real("dump_quiet_s", self.dump_quiet_s, low=0.0, low_open=True)
         check_real("min_cycle_kg", self.min_cycle_kg, low=0.0)
         for name in ("reward_delivery_per_kg", "reward_fill_per_kg", "reward_loss_per_kg",
@@ -180,6 +185,7 @@ class TrenchLoadTask:
         self.truck_box = self.site.truck_box
         self.depth = self.site.container_depth_m
         self._sim = all(name in world.sensors for name in SIM_SENSORS)
+        self._reward = ExcavatorReward(self.config, self.site)
         self._reset_totals(None, np.random.default_rng(0))
 
     def check_options(self, options: Mapping[str, Any]) -> dict[str, Any]:
@@ -224,6 +230,7 @@ class TrenchLoadTask:
         self._stalled = np.zeros(4, dtype=bool)
         self._bucket_kg = 0.0
         self._lost_kg = 0.0
+        self._reward.reset()
 
     def observe(self, state: State) -> FloatArray:
         """``[q_norm, qd_norm, fill, depth profile (8), hazard flag, hazard angle]``."""
@@ -319,12 +326,10 @@ class TrenchLoadTask:
         delivered = s["to_truck_kg"]
         bucket = s["bucket_kg"] if sim else self._bucket_kg
         lost = s["to_lost_kg"] if sim else 0.0
-        terms = {
-            "reward_delivery": cfg.reward_delivery_per_kg * delivered,
-            "reward_fill": cfg.reward_fill_per_kg * (bucket - self._bucket_kg),
-            "reward_loss": -cfg.reward_loss_per_kg * lost,
-            "reward_stall": -cfg.reward_stall_per_s * dt * float(stalled.sum()),
-        }
+        terms = self._reward.terms(delivered_kg=delivered,
+                                   bucket_change_kg=bucket - self._bucket_kg, lost_kg=lost,
+                                   stalled_axes=int(stalled.sum()), dt=dt, tip=s["tip_pos"],
+                                   bucket_kg=bucket)
         self._bucket_kg = bucket
         met.truck_load_kg = s["truck_kg"]
         met.stall_time_s += dt * float(stalled.any())

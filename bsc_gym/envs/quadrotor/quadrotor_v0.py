@@ -40,7 +40,10 @@ def make_acrobatics_env(render_mode: str | None = None, width: int = 480, height
     ## Rewards
     ``1 * metres of progress toward the next waypoint + 1 per waypoint + 2 per flip - 10
     on a crash`` (terms ``reward_progress``, ``reward_waypoint``, ``reward_flip``,
-    ``reward_crash`` in ``info``).
+    ``reward_crash`` in ``info``). With ``task={"reward": "dense"}`` (for learning):
+    ``2 * metres of progress - 0.5 * distance to the next waypoint per second + 2 per
+    waypoint + 2 per flip - 10 on a crash`` (adds ``reward_distance``), under which
+    hovering in place scores below flying the diamond (:mod:`.reward`).
 
     ## Starting State
     Hovering at waypoint 1, (0, 0.6) m, with +-1 cm of seeded noise.

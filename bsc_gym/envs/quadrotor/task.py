@@ -18,6 +18,7 @@ import numpy as np
 
 from ...validation import FloatArray, check_real
 from ..core import DofSet, Plan, State, Step, World, option_count
+from .reward import check_reward, reward_terms
 
 #: The diamond (Fig. 6.5): name, x [m], z [m], pitch on arrival [rad]. A flip (+2 pi) on
 #: the way from 2 to 3, an inverted flip (-2 pi) from 3 to 4, back to 1.
@@ -44,6 +45,8 @@ class QuadTaskConfig:
         reward_waypoint: per waypoint reached in order.
         reward_flip: per flip completed.
         reward_crash: on a crash (negative).
+        reward: ``"default"`` (the terms above) or ``"dense"`` (for learning; see
+            :mod:`bsc_gym.envs.quadrotor.reward`).
     """
 
     capture_radius_m: float = 0.2
@@ -53,8 +56,10 @@ class QuadTaskConfig:
     reward_waypoint: float = 1.0
     reward_flip: float = 2.0
     reward_crash: float = -10.0
+    reward: str = "default"
 
     def __post_init__(self) -> None:
+        check_reward(self.reward)
         check_real("capture_radius_m", self.capture_radius_m, low=0.0, low_open=True)
         check_real("crash_speed_m_s", self.crash_speed_m_s, low=0.0, low_open=True)
 
@@ -111,6 +116,7 @@ class DiamondTask:
         """The world's normalization of ``(x, z, pitch)``."""
         self.dofs: DofSet = world.dofs
         self._affine = self.dofs.affine()
+        self._dt = float(world.dt)
         self.reset_episode(None, 0.0)
 
     def check_options(self, options: Mapping[str, Any]) -> dict[str, Any]:
@@ -225,10 +231,8 @@ class DiamondTask:
             events.append("crash")
             met.crashes += 1
             self.crashed = True
-        terms = {"reward_progress": cfg.reward_progress_per_m * progress,
-                 "reward_waypoint": cfg.reward_waypoint * reached,
-                 "reward_flip": cfg.reward_flip * flipped,
-                 "reward_crash": cfg.reward_crash if "crash" in events else 0.0}
+        terms = reward_terms(cfg, progress_m=progress, distance_m=dist, dt=self._dt,
+                             reached=reached, flipped=flipped, crashed="crash" in events)
         return Step(float(sum(terms.values())), terms, events, self.done)
 
     @property

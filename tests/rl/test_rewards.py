@@ -1,0 +1,59 @@
+"""Dense rewards (issue #16): doing the task scores above doing nothing, on short episodes;
+the default reward stays the registered one."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import bsc_gym  # noqa: F401
+from bsc_gym.errors import ConfigError
+from bsc_gym.human_models.presets import make_operator
+from bsc_gym.human_models.recording import run_operator
+
+CASES = [("bsc/QuadrotorAcrobatics-v0", "quadrotor", 1000),
+         ("bsc/ExcavatorTrenchLoad-v0", "excavator", 600),
+         ("bsc/ExcavatorTrenchLoad-v1", "excavator", 600)]
+
+
+def _return(env_id: str, task: str, steps: int, preset: str, reward: str) -> tuple[float, dict]:
+    env = gym.make(env_id, max_episode_steps=steps, task={"reward": reward})
+    op = make_operator(preset, task=task, dt=float(env.unwrapped.dt))
+    run = run_operator(env, op, cycles=50, seed=5001)
+    env.close()
+    return float(np.sum(run.rewards)), run.metrics
+
+
+@pytest.mark.parametrize(("env_id", "task", "steps"), CASES)
+def test_skilled_run_scores_above_idle_under_dense_reward(env_id, task, steps):
+    skilled, metrics = _return(env_id, task, steps, "skilled", "dense")
+    idle, _ = _return(env_id, task, steps, "noop", "dense")
+    assert metrics["completed_cycles"] >= 1  # the skilled run did the task
+    assert skilled > idle + 1.0
+
+
+def test_dense_terms_are_in_info_and_sum_to_the_reward():
+    env = gym.make("bsc/ExcavatorTrenchLoad-v1", task={"reward": "dense"})
+    env.reset(seed=0)
+    _, reward, *_, info = env.step(np.array([0.0, -0.5, 0.5, 0.0], dtype=np.float32))
+    names = ("reward_delivery", "reward_fill", "reward_approach", "reward_loss",
+             "reward_stall")
+    assert all(n in info for n in names)
+    assert reward == pytest.approx(sum(info[n] for n in names))
+
+
+def test_default_reward_unchanged_by_the_selector():
+    """``reward="default"`` is what the registered id gives (same seeded rollout)."""
+    out = []
+    for kwargs in ({}, {"task": {"reward": "default"}}):
+        env = gym.make("bsc/QuadrotorAcrobatics-v0", **kwargs)
+        env.reset(seed=3)
+        rng = np.random.default_rng(3)
+        out.append([env.step(rng.uniform(-1, 1, 3).astype(np.float32))[1] for _ in range(50)])
+    assert out[0] == out[1]
+
+
+def test_unknown_reward_is_a_clear_error():
+    with pytest.raises(ConfigError, match="reward: expected one of"):
+        gym.make("bsc/QuadrotorAcrobatics-v0", task={"reward": "sparse"})
