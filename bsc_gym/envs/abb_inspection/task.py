@@ -15,7 +15,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from ...validation import FloatArray, check_real
+from ...validation import FloatArray, check_real, clip
 from ..core import RENDER, SCENE, Plan, State, Step, World, option_count
 from .detection import as_slots
 from .world_mujoco import IMAGE_WH, OBJECTS, REST_Z, TABLE_TOP, check_objects
@@ -199,7 +199,7 @@ class InspectionTask:
         slots = as_slots(state.sensors["detections"], NAMES)
         obs = np.concatenate([self.dofs.normalize(state.q), self.dofs.normalize_rate(state.qd),
                               [state.sensors["opening"]], slots.ravel()])
-        return np.clip(obs, -3.0, 3.0).astype(np.float32)
+        return clip(obs, -3.0, 3.0).astype(np.float32)  # np.clip's values
 
     def observe(self, state: State) -> Any:
         """The state vector (and, in image mode, the centre camera's frame)."""

@@ -15,7 +15,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from ...validation import FloatArray, check_real
+from ...validation import FloatArray, check_real, clip
 from ..core import KINEMATICS, SCENE, Plan, State, Step, World, option_count
 
 OBS_DIM = 27
@@ -150,7 +150,7 @@ class HandlingTask:
                               s["force"] / 20.0, s["tip"], s["R"][:, 2],
                               [1.0 if s["gripping"] else 0.0], s["block_pos"],
                               [math.sin(s["block_yaw"]), math.cos(s["block_yaw"])]])
-        return np.clip(obs, -OBS_BOUND, OBS_BOUND).astype(np.float32)
+        return clip(obs, -OBS_BOUND, OBS_BOUND).astype(np.float32)  # np.clip's values
 
     def metrics(self) -> dict[str, Any]:
         """Placed, completion time, grasps, key error at the end."""

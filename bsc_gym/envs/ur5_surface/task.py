@@ -15,7 +15,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from ...validation import FloatArray, check_real
+from ...validation import FloatArray, check_real, clip
 from ..core import KINEMATICS, SCENE, DofSet, Plan, State, Step, World, option_count
 from .surface import CylinderPatch, tool_pose
 
@@ -221,7 +221,7 @@ class SurfaceTask:
         s = state.sensors
         obs = np.concatenate([self.dofs.normalize(state.q), self.dofs.normalize_rate(state.qd),
                               s["force"] / 20.0, s["tip"], s["R"][:, 2]])
-        return np.clip(obs, -OBS_BOUND, OBS_BOUND).astype(np.float32)
+        return clip(obs, -OBS_BOUND, OBS_BOUND).astype(np.float32)  # np.clip's values
 
     def update(self, state: State, clipped: int) -> Step:
         """Advance events and metrics over one control period."""
@@ -255,7 +255,8 @@ class SurfaceTask:
             met.trace_points += 1
             met.deviation_sum_m += dist
             n_in = -self.surface.normal(u, s)
-            cos = float(np.clip(state.sensors["R"][:, 2] @ n_in, -1.0, 1.0))
+            cos = float(state.sensors["R"][:, 2] @ n_in)
+            cos = -1.0 if cos < -1.0 else (1.0 if cos > 1.0 else cos)  # np.clip to [-1, 1]
             met.normal_error_sum_deg += math.degrees(math.acos(cos))
             outside = dist > cfg.region_half_width_m
             if outside:
