@@ -303,24 +303,37 @@ def _add_bench(sub: Any, common: argparse.ArgumentParser) -> None:
 # ------------------------------------------------------------------ emulate
 
 
-def _emulate(args: argparse.Namespace) -> int:
-    from .backends.emulators.rosbridge import run
+#: ``bsc-gym emulate PROTOCOL``: the emulator module and its help line.
+EMULATORS = {
+    "ros": ("bsc_gym.backends.emulators.rosbridge",
+            "a rosbridge v2 server (ROS 1/2 rigs); prints 'listening on ws://127.0.0.1:PORT' "
+            "when ready"),
+    "rtde": ("bsc_gym.backends.emulators.rtde",
+             "a UR controller over RTDE with a Net F/T sensor (UR5 tasks); prints 'listening "
+             "on 127.0.0.1:PORT' when ready"),
+    "egm": ("bsc_gym.backends.emulators.egm",
+            "an ABB controller over EGM with the gripper camera (ABB task); prints 'listening "
+            "on 127.0.0.1:PORT' when ready"),
+}
 
-    return run(args)
+
+def _emulate(args: argparse.Namespace) -> int:
+    import importlib
+
+    return int(importlib.import_module(EMULATORS[args.protocol][0]).run(args))
 
 
 def _add_emulate(sub: Any, common: argparse.ArgumentParser) -> None:
-    from .backends.emulators.rosbridge import add_arguments
+    import importlib
 
     p = sub.add_parser("emulate", parents=[common],
                        help="serve a robot's protocol from its MuJoCo world (127.0.0.1 only)")
     protocols = p.add_subparsers(dest="protocol", metavar="PROTOCOL", parser_class=_Parser,
                                  required=True)
-    ros = protocols.add_parser("ros", parents=[common],
-                               help="a rosbridge v2 server (ROS 1/2 rigs); prints "
-                                    "'listening on ws://127.0.0.1:PORT' when ready")
-    add_arguments(ros)
-    ros.set_defaults(func=_emulate)
+    for name, (module, help_line) in EMULATORS.items():
+        q = protocols.add_parser(name, parents=[common], help=help_line)
+        importlib.import_module(module).add_arguments(q)
+        q.set_defaults(func=_emulate)
 
 
 # ------------------------------------------------------------------ teleop, learn, video
@@ -336,6 +349,12 @@ def _add_learn(sub: Any, common: argparse.ArgumentParser) -> None:
     from .teleop.command import add_learn
 
     add_learn(sub, common)
+
+
+def _add_train(sub: Any, common: argparse.ArgumentParser) -> None:
+    from .rl.command import add_train
+
+    add_train(sub, common, _positive_int)
 
 
 def _add_video(sub: Any, common: argparse.ArgumentParser) -> None:
@@ -354,6 +373,7 @@ SUBCOMMANDS: dict[str, Callable[[Any, argparse.ArgumentParser], None]] = {
     "teleop": _add_teleop,
     "learn": _add_learn,
     "video": _add_video,
+    "train": _add_train,
 }
 
 

@@ -253,3 +253,31 @@ class CommandGuard:
         self.last = out
         self.report = report
         return out.copy()
+
+
+def limit_speeds(config: GuardConfig, scale: Sequence[float], limits: Sequence[float]
+                 ) -> GuardConfig:
+    """``config`` with velocity axis ``i`` held to ``|u| scale[i] <= limits[i]`` (the first ones).
+
+    A velocity command ``u`` in [-1, 1] reaches the robot as ``u * scale`` [rad/s]; this
+    tightens ``low``/``high`` so that no command exceeds the robot's joint speed limit
+    (its product specification), whatever scale or guard a config asks for.
+
+    Example:
+        >>> g = limit_speeds(GuardConfig(low=(-1.0,), high=(1.0,)), [2 * math.pi], [math.pi])
+        >>> g.low, g.high
+        ((-0.5,), (0.5,))
+    """
+    low, high = list(config.low), list(config.high)
+    if len(scale) != len(limits) or len(limits) > len(low):
+        raise ConfigError(f"limits: expected at most {len(low)} axes with one scale each, got "
+                          f"{len(limits)} limits and {len(scale)} scales")
+    for i, (s, lim) in enumerate(zip(scale, limits, strict=True)):
+        if not (s > 0 and lim > 0):
+            raise ConfigError(f"axis {i}: expected scale and speed limit > 0, got {s}, {lim}")
+        bound = lim / s
+        low[i], high[i] = max(low[i], -bound), min(high[i], bound)
+    stop = config.stop
+    return GuardConfig(low=tuple(low), high=tuple(high), max_rate=config.max_rate,
+                       max_accel=config.max_accel, box_low=config.box_low,
+                       box_high=config.box_high, stop=stop)

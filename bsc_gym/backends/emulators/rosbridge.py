@@ -43,9 +43,7 @@ import argparse
 import asyncio
 import json
 import math
-import signal
 import sys
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, TextIO
@@ -53,7 +51,6 @@ from typing import Any, TextIO
 import numpy as np
 
 from ...errors import ConfigError
-from ...validation import check_int, check_real
 from ..ros import (
     FLOAT64,
     FLOAT64_ARRAY,
@@ -68,39 +65,17 @@ from ..ros import (
     ros_type,
     same_type,
 )
+from .common import (
+    HOST,
+    Faults,
+    RealTimeRig,
+    add_common_arguments,
+    check_emulator,
+    faults_from_args,
+)
 
-HOST = "127.0.0.1"
 TASKS = ("excavator", "quadrotor")
 RESET_SERVICE = "/bsc/reset"
-
-
-@dataclass(frozen=True)
-class Faults:
-    """Faults to inject (``None``: off). Times are robot seconds since the last reset.
-
-    Attributes:
-        drop_rate: probability that an outgoing state message is dropped.
-        latency_s: delay of every outgoing message [s, wall clock].
-        nan_after_s: from then on, the positions are NaN.
-        disconnect_after_s: then every connection is aborted (once per emulator run).
-        freeze_after_s: from then on, the last state messages are repeated unchanged.
-        seed: seed of the drop draws.
-    """
-
-    drop_rate: float = 0.0
-    latency_s: float = 0.0
-    nan_after_s: float | None = None
-    disconnect_after_s: float | None = None
-    freeze_after_s: float | None = None
-    seed: int = 0
-
-    def __post_init__(self) -> None:
-        check_real("drop_rate", self.drop_rate, low=0.0, high=1.0, high_open=True)
-        check_real("latency_s", self.latency_s, low=0.0, high=10.0)
-        for name in ("nan_after_s", "disconnect_after_s", "freeze_after_s"):
-            if getattr(self, name) is not None:
-                check_real(name, getattr(self, name), low=0.0)
-        check_int("seed", self.seed, low=0)
 
 
 @dataclass(frozen=True)
@@ -130,12 +105,9 @@ class EmulatorConfig:
     def __post_init__(self) -> None:
         if self.task not in TASKS:
             raise ConfigError(f"task: expected one of {list(TASKS)}, got {self.task!r}")
-        check_int("port", self.port, low=0, high=65535)
-        check_real("time_scale", self.time_scale, low=0.0, high=1000.0, low_open=True)
-        check_real("watchdog_s", self.watchdog_s, low=0.0, low_open=True)
+        check_emulator(self.port, self.time_scale, self.watchdog_s, self.seed)
         if self.ros_version not in (1, 2):
             raise ConfigError(f"ros_version: expected 1 or 2, got {self.ros_version!r}")
-        check_int("seed", self.seed, low=0)
 
 
 # ---------------------------------------------------------------- the robots
@@ -175,7 +147,7 @@ class _ExcavatorRobot:
         self.state: Any = None
         warm_up(self.world)
 
-    def reset(self, seed: int) -> None:
+    def reset(self, seed: int, options: dict[str, Any]) -> None:
         self.state = self.world.reset(seed=seed)
 
     def step(self, command: np.ndarray) -> None:
@@ -208,7 +180,7 @@ class _QuadrotorRobot:
         self.topics = {cfg.twist_topic: TWIST, cfg.pose_topic: POSE}
         self.state: Any = None
 
-    def reset(self, seed: int) -> None:
+    def reset(self, seed: int, options: dict[str, Any]) -> None:
         self.state = self.world.reset(seed=seed)
 
     def step(self, command: np.ndarray) -> None:
@@ -236,28 +208,6 @@ def make_robot(task: str, ros_version: int) -> Any:
 # ---------------------------------------------------------------- the server
 
 
-class EventLog:
-    """JSON lines, one per event, flushed at once (tests read it while it runs)."""
-
-    def __init__(self, path: str | None) -> None:
-        self._file: TextIO | None = open(path, "a", buffering=1) if path else None  # noqa: SIM115
-        self._start = time.monotonic()
-
-    def write(self, event: str, t: float, **fields: Any) -> None:
-        """One event at robot time ``t``."""
-        if self._file is None:
-            return
-        record = {"wall": round(time.monotonic() - self._start, 6), "t": t, "event": event}
-        record.update(fields)
-        self._file.write(json.dumps(record) + "\n")
-
-    def close(self) -> None:
-        """Close the file."""
-        if self._file is not None:
-            self._file.close()
-            self._file = None
-
-
 class _Client:
     def __init__(self, ws: Any, number: int) -> None:
         self.ws = ws
@@ -266,7 +216,7 @@ class _Client:
         self.queue: asyncio.Queue[tuple[float, str]] = asyncio.Queue()
 
 
-class RosbridgeEmulator:
+class RosbridgeEmulator(RealTimeRig):
     """The emulated rig (see the module docstring).
 
     Args:
@@ -275,36 +225,11 @@ class RosbridgeEmulator:
 
     def __init__(self, config: EmulatorConfig) -> None:
         self.config = config
-        self.robot = make_robot(config.task, config.ros_version)
-        self.period = self.robot.dt / config.time_scale
-        self.log = EventLog(config.log_path)
         self.clients: set[_Client] = set()
         self._numbers = 0
-        self._rng = np.random.default_rng(config.faults.seed)
-        self._advertised = False
         self.port: int | None = None
-        self.drops = 0
-        # the first steps compile and cache (numba soil kernels, MuJoCo): not in real time
-        self.robot.reset(config.seed)
-        for _ in range(3):
-            self.robot.step(np.zeros(self.robot.dim))
-        self._reset(config.seed)
-
-    # ------------------------------------------------------------ robot state
-    def _reset(self, seed: int) -> None:
-        self.robot.reset(seed)
-        self.command = np.zeros(self.robot.dim)
-        self.holding = True
-        self.silent_ticks = 0
-        self.watchdog_fired = False
-        self.frozen: list[tuple[str, str]] | None = None
-        self.nan_logged = False
-        self.next_tick = 0.0
-
-    @property
-    def t(self) -> float:
-        """The world's time since the last reset [s]."""
-        return float(self.robot.state.t)
+        super().__init__(make_robot(config.task, config.ros_version), config.time_scale,
+                         config.watchdog_s, config.faults, config.log_path, config.seed)
 
     # ------------------------------------------------------------ protocol
     async def _handler(self, ws: Any) -> None:
@@ -388,17 +313,9 @@ class RosbridgeEmulator:
         finite = numbers and all(math.isfinite(v) for v in data)  # type: ignore[union-attr]
         self.log.write("command", self.t, data=data, finite=bool(finite))
         if not numbers or len(data) != self.robot.dim or not finite:  # type: ignore[arg-type]
-            self.log.write("rejected", self.t, data=data, reason=(
-                f"expected {self.robot.dim} finite numbers"))
-            self.command = np.zeros(self.robot.dim)
+            self.refuse(data, f"expected {self.robot.dim} finite numbers")
             return
-        self.command = np.clip(np.array(data, dtype=np.float64), -1.0, 1.0)
-        self.silent_ticks = 0
-        self.watchdog_fired = False
-        if self.holding:
-            self.holding = False
-            self.next_tick = asyncio.get_running_loop().time() + self.period
-            self._wake.set()
+        self.accept(np.clip(np.array(data, dtype=np.float64), -1.0, 1.0))
 
     def _service(self, client: _Client, msg: dict[str, Any]) -> None:
         name, args = msg.get("service"), msg.get("args") or {}
@@ -417,71 +334,33 @@ class RosbridgeEmulator:
             reply.update(result=False, values=f"seed: expected an integer >= 0, got {seed!r}")
             self._send(client, json.dumps(reply))
             return
-        self._reset(seed)
+        self.reset_world(seed, {})
         self.log.write("reset", self.t, seed=seed)
         reply.update(result=True, values={"success": True, "message": f"reset, seed {seed}"})
         self._send(client, json.dumps(reply))
-        self._publish()
+        self.publish()
 
     # ------------------------------------------------------------ the clock
-    async def _ticker(self) -> None:
-        loop = asyncio.get_running_loop()
-        faults = self.config.faults
-        watchdog_ticks = self.config.watchdog_s / self.robot.dt
-        while True:
-            if self.holding:
-                self._wake.clear()
-                try:
-                    await asyncio.wait_for(self._wake.wait(), self.period)
-                except TimeoutError:
-                    self._publish()  # a held machine still reports its state
-                continue
-            delay = self.next_tick - loop.time()
-            if delay > 0:
-                await asyncio.sleep(delay)
-            if self.holding:  # reset during the sleep
-                continue
-            if self.silent_ticks >= watchdog_ticks - 1e-9 and not self.watchdog_fired:
-                self.command = np.zeros(self.robot.dim)
-                self.watchdog_fired = True
-                self.log.write("watchdog", self.t, silent_s=self.silent_ticks * self.robot.dt)
-            self.robot.step(self.command)
-            self.silent_ticks += 1
-            self.next_tick += self.period
-            now = loop.time()
-            if self.next_tick < now:  # late: the next period starts now, no catching up
-                self.log.write("overrun", self.t, behind_s=now - self.next_tick)
-                self.next_tick = now + self.period
-            t = self.t
-            if faults.disconnect_after_s is not None and t >= faults.disconnect_after_s and \
-                    not getattr(self, "_disconnected", False):
-                self._disconnected = True
-                self.log.write("fault", t, fault="disconnect", clients=len(self.clients))
-                for client in list(self.clients):
-                    transport = getattr(client.ws, "transport", None)
-                    if transport is not None:
-                        transport.abort()
-            self._publish()
+    def disconnect_all(self) -> int:
+        """Abort every websocket (the disconnect fault)."""
+        clients = list(self.clients)
+        for client in clients:
+            transport = getattr(client.ws, "transport", None)
+            if transport is not None:
+                transport.abort()
+        return len(clients)
 
-    def _publish(self) -> None:
-        faults, t = self.config.faults, self.t
-        if faults.freeze_after_s is not None and t >= faults.freeze_after_s and not self.holding:
+    def publish(self) -> None:
+        """Every subscribed topic to its subscribers (the clock topic last)."""
+        if self.freezing():
             if self.frozen is None:
-                self.log.write("fault", t, fault="freeze")
                 self.frozen = self._encode(nan=False)
             out = self.frozen
         else:
-            nan = faults.nan_after_s is not None and t >= faults.nan_after_s
-            if nan and not self.nan_logged:
-                self.nan_logged = True
-                self.log.write("fault", t, fault="nan")
-            out = self._encode(nan)
+            out = self._encode(self.nan_now())
         for client in list(self.clients):
             for topic, text in out:
-                if topic not in client.subs:
-                    continue
-                if faults.drop_rate > 0 and self._rng.random() < faults.drop_rate:
-                    self.drops += 1
+                if topic not in client.subs or self.dropped():
                     continue
                 self._send(client, text)
 
@@ -497,29 +376,18 @@ class RosbridgeEmulator:
         require_extra("websockets", "ros", "The rosbridge emulator")
         from websockets.asyncio.server import serve
 
-        stop = stop if stop is not None else asyncio.Event()
-        loop = asyncio.get_running_loop()
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            try:
-                loop.add_signal_handler(sig, stop.set)
-            except (NotImplementedError, RuntimeError):  # pragma: no cover - not main thread
-                pass
-        self._wake = asyncio.Event()
         async with serve(self._handler, HOST, self.config.port, compression=None,
                          max_size=2**22) as server:
             self.port = int(server.sockets[0].getsockname()[1])
-            self.log.write("listening", self.t, url=f"ws://{HOST}:{self.port}",
-                           task=self.config.task, time_scale=self.config.time_scale,
-                           watchdog_s=self.config.watchdog_s)
-            stream = out if out is not None else sys.stdout
-            print(f"listening on ws://{HOST}:{self.port}", file=stream, flush=True)
-            ticker = asyncio.create_task(self._ticker())
-            try:
-                await stop.wait()
-            finally:
-                ticker.cancel()
-                self.log.write("exit", self.t, drops=self.drops)
-                self.log.close()
+
+            def ready() -> None:
+                self.log.write("listening", self.t, url=f"ws://{HOST}:{self.port}",
+                               task=self.config.task, time_scale=self.config.time_scale,
+                               watchdog_s=self.config.watchdog_s)
+                stream = out if out is not None else sys.stdout
+                print(f"listening on ws://{HOST}:{self.port}", file=stream, flush=True)
+
+            await self.serve_until(stop, ready)
 
 
 # ---------------------------------------------------------------- command line
@@ -527,36 +395,14 @@ class RosbridgeEmulator:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The flags of ``bsc-gym emulate ros`` (imports nothing heavy)."""
-    p.add_argument("--task", choices=TASKS, default="excavator", help="the robot to emulate")
-    p.add_argument("--port", type=int, default=9090,
-                   help="TCP port on 127.0.0.1 (0: a free one; default 9090)")
-    p.add_argument("--time-scale", type=float, default=1.0,
-                   help="robot seconds per wall second (default 1: real time)")
-    p.add_argument("--watchdog-s", type=float, default=0.5,
-                   help="stop when no command arrived for this long (robot time; default 0.5)")
+    add_common_arguments(p, TASKS, 9090, "TCP port on 127.0.0.1 (0: a free one; default 9090)")
     p.add_argument("--ros-version", type=int, choices=(1, 2), default=2,
                    help="message type names and header stamps of ROS 1 or 2 (default 2)")
-    p.add_argument("--seed", type=int, default=0, help="reset seed at start (default 0)")
-    p.add_argument("--log", default=None, metavar="PATH",
-                   help="write every event (each command received) as JSON lines")
-    g = p.add_argument_group("faults (times in robot seconds since the last reset)")
-    g.add_argument("--drop-rate", type=float, default=0.0,
-                   help="probability of dropping each outgoing state message")
-    g.add_argument("--latency-s", type=float, default=0.0,
-                   help="delay every outgoing message by this much wall time")
-    g.add_argument("--nan-after-s", type=float, default=None, help="then positions are NaN")
-    g.add_argument("--disconnect-after-s", type=float, default=None,
-                   help="then abort every connection (once)")
-    g.add_argument("--freeze-after-s", type=float, default=None,
-                   help="then repeat the last state messages unchanged")
-    g.add_argument("--fault-seed", type=int, default=0, help="seed of the drop draws")
 
 
 def config_from_args(args: argparse.Namespace) -> EmulatorConfig:
     """The :class:`EmulatorConfig` of parsed flags (ConfigError for a bad value)."""
-    faults = Faults(drop_rate=args.drop_rate, latency_s=args.latency_s,
-                    nan_after_s=args.nan_after_s, disconnect_after_s=args.disconnect_after_s,
-                    freeze_after_s=args.freeze_after_s, seed=args.fault_seed)
+    faults = faults_from_args(args)
     return EmulatorConfig(task=args.task, port=args.port, time_scale=args.time_scale,
                           watchdog_s=args.watchdog_s, ros_version=args.ros_version,
                           seed=args.seed, faults=faults, log_path=args.log)

@@ -12,6 +12,11 @@ BUNDLE = TaskBundle(
                  max_episode_steps=3_000,
                  description="ABB IRB 4600 with a gripper camera inspects an object and "
                              "grasps it"),
+        EnvEntry("bsc/ABBTrophyInspection-EGM-v0",
+                 "bsc_gym.backends.abb_envs:make_inspection_egm_env", kind="hardware",
+                 max_episode_steps=3_000,
+                 description="the inspection task on an IRB 4600 over EGM with the gripper "
+                             "camera"),
     ),
     task_config="bsc_gym.envs.abb_inspection.task:InspectionConfig",
     teleop="bsc_gym.teleop.profiles:ABB_PROFILE",

@@ -12,6 +12,10 @@ BUNDLE = TaskBundle(
                  max_episode_steps=7_500,
                  description="UR5 with a wrist F/T sensor draws an L on an unknown curved "
                              "surface"),
+        EnvEntry("bsc/UR5SurfaceTracking-RTDE-v0",
+                 "bsc_gym.backends.ur_envs:make_surface_tracking_rtde_env", kind="hardware",
+                 max_episode_steps=7_500,
+                 description="the surface task on a UR5 over RTDE with an ATI Net F/T sensor"),
     ),
     task_config="bsc_gym.envs.ur5_surface.task:SurfaceTaskConfig",
     teleop="bsc_gym.teleop.profiles:UR5_PROFILE",
