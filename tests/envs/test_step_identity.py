@@ -88,7 +88,8 @@ def test_info_entries_do_not_change_after_the_step():
     _, _, _, _, first = env.step(np.array([0.0, 1.0, 0.0], np.float32))
     snapshot = {k: (dict(v) if k == "metrics" else np.copy(v)) for k, v in first.items()}
     for _ in range(60):
-        env.step(np.array([1.0, 1.0, 1.0], np.float32))
+        _, _, _, _, last = env.step(np.array([1.0, 1.0, 1.5], np.float32))
+    assert last["metrics"] != snapshot["metrics"], "the test needs a metric that changed"
     for key, value in snapshot.items():
         now = dict(first[key]) if key == "metrics" else first[key]
         if key == "metrics":
