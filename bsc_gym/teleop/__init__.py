@@ -15,7 +15,10 @@ Layers (only :mod:`.devices`, :mod:`.hud` and :mod:`.session` import pygame, the
 * :mod:`.session`: the real-time loop (:class:`~.session.Pacer`), the stop on quit and
   the recording (parquet + Minari);
 * :mod:`.command`: ``bsc-gym teleop``, ``bsc-gym learn`` and ``bsc-gym video``;
-* :mod:`.video`: a recorded run replayed to MP4 with the HUD (the ``video`` extra).
+* :mod:`.reruns`: a stored ``bsc-gym bench`` run (re-simulated from its spec and seed,
+  checked against its stored metrics) or a fresh one, as an episode to replay;
+* :mod:`.video`: episodes replayed to MP4 with the HUD, one pane or side by side (the
+  ``video`` extra).
 
 Piloting a study:
 
@@ -33,11 +36,10 @@ Piloting a study:
    quits: the machine gets a zero command and the recording is saved.
 4. *Pacing*: the loop holds the control period to the wall clock and prints its
    statistics at the end. It asks for ``SCHED_FIFO`` scheduling during the session
-   (``--no-realtime``: don't); on a busy 2-core machine (load ~7) that is what holds the
-   period. Measured there (``bsc-gym teleop ID --device keyboard --max-steps N``, live
-   view on), std of the period: 0.001-0.46 ms of 50 ms (excavator v1, 99th percentile
-   deviation <= 3.8 %), 0.001-0.11 ms of 10 ms (quadrotor), 0.07-0.23 ms of 8 ms (UR5);
-   without it, 8-13 ms of 50 ms.
+   (``--no-realtime``: don't), before the first frame: the software renderer's
+   rasterizer threads start with the first GL context and inherit the policy of the
+   thread that starts them. ``benchmarks/teleop_pacing.py`` measures the loop (figures
+   in the README, "Pilot your own study").
 """
 
 from __future__ import annotations

@@ -284,7 +284,10 @@ def _video(args: argparse.Namespace) -> int:
         episodes = [dataset_episode(args.source, args.episode, label=args.label)]
     else:
         if kind == "stored":
-            spec, stored, _ = reruns.load_stored_run(args.source)
+            spec, stored, row = reruns.load_stored_run(args.source)
+            if spec.run_id != str(row["run_id"]):  # the id hashes the model, version, env
+                notes.append(f"run {row['run_id']}: its spec now hashes to {spec.run_id} "
+                             f"(the package version, the env or the model file changed)")
             first = reruns.simulate(spec)
             if args.check:
                 notes.append(reruns.check_reproduces(stored, first, f"run {spec.run_id}"))
