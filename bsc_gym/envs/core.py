@@ -119,28 +119,6 @@ def consecutive(addresses: Sequence[int]) -> slice | list[int]:
     return flat
 
 
-class CachedMetrics:
-    """A task's ``metrics()`` dict, rebuilt only when its metric state changed.
-
-    DESIGN.md: ``info["metrics"]`` is in every step's info and cheap to build. ``get(key,
-    build)`` returns the dict ``build()`` made for the last ``key`` while ``key`` (a
-    cheap tuple that changes whenever any metric does) stays the same, so the infos of
-    such steps share one dict; a new key builds a new dict, so an info that was returned
-    keeps its values (recorders and ``SyncVectorEnv`` keep infos). Consumers must treat
-    ``info["metrics"]`` as read-only.
-    """
-
-    def __init__(self) -> None:
-        self._key: Any = None
-        self._value: dict[str, Any] = {}
-
-    def get(self, key: tuple[Any, ...], build: Callable[[], dict[str, Any]]) -> dict[str, Any]:
-        """The dict for ``key`` (built by ``build`` when the key changed)."""
-        if key != self._key:
-            self._key, self._value = key, build()
-        return self._value
-
-
 @dataclass
 class State:
     """What a world reports after a reset or a control period.

@@ -17,7 +17,7 @@ import gymnasium as gym
 import numpy as np
 
 from ...validation import FloatArray, check_real
-from ..core import CachedMetrics, DofSet, Plan, State, Step, World, option_count
+from ..core import DofSet, Plan, State, Step, World, option_count
 from .reward import check_reward, reward_terms
 
 #: The diamond (Fig. 6.5): name, x [m], z [m], pitch on arrival [rad]. A flip (+2 pi) on
@@ -111,8 +111,6 @@ class DiamondTask:
         self.observation_space = gym.spaces.Box(OBS_LOW.astype(np.float32),
                                                 OBS_HIGH.astype(np.float32), dtype=np.float32)
         self.laps_limit: int | None = None
-        self._metrics = CachedMetrics()
-        self._episode = 0  # counts resets: a new episode's metrics are a new dict
 
     def bind(self, world: World) -> None:
         """The world's normalization of ``(x, z, pitch)``."""
@@ -142,7 +140,6 @@ class DiamondTask:
         """Clear the metrics; end after ``laps`` laps if given."""
         self.laps_limit = laps
         self.totals = QuadMetrics()
-        self._episode += 1
         self.next = 1  # index of the waypoint sought (the flight starts at wp1)
         self._inside = False
         self._closest = math.inf
@@ -153,12 +150,8 @@ class DiamondTask:
         self._speed = 0.0
 
     def metrics(self) -> dict[str, Any]:
-        """Running totals for ``info["metrics"]`` (rebuilt only when one changed)."""
-        m = self.totals  # its lists only grow: their lengths tell a change
-        return self._metrics.get((self._episode, m.completed_cycles, len(m.cycle_times_s),
-                                  len(m.waypoint_errors_m), m.flips_completed,
-                                  m.missed_waypoints, m.crashes, m.clipped_actions),
-                                 m.as_dict)
+        """Running totals for ``info["metrics"]``."""
+        return self.totals.as_dict()
 
     def info(self, state: State) -> dict[str, Any]:
         """No entries beyond the common ones."""
