@@ -91,9 +91,12 @@ class Hydraulics:
 
     def command(self, u: FloatArray) -> FloatArray:
         """Advance the spool lag one control period; return joint rate commands [rad/s]."""
-        u = as_vector("u", u, len(self.axes))
+        n = len(self.axes)
+        u = np.ascontiguousarray(as_vector("u", u, n))
         rate = self.rate.copy()
-        _spools(u, rate, self.max_rate, self.deadband, self.alpha)
+        # the servo inputs land in scratch arrays (one kernel serves both methods)
+        _actuate(u, rate, self.max_rate, self.deadband, self.alpha, self.kv, self.torque,
+                 np.zeros(2 * n), 0, n, np.zeros((n, 2)))
         self.rate = rate
         return rate
 
@@ -125,32 +128,22 @@ class Hydraulics:
 
 
 @njit(cache=True)
-def _spools(u, rate, max_rate, deadband, alpha):  # pragma: no cover
-    """:func:`valve` of ``u`` clipped to [-1, 1], then the spool lag on ``rate`` in place.
-
-    The same IEEE operations, element by element, as the vectorised form (``np.sign``
-    of 0 is 0).
-    """
-    for i in range(rate.size):
-        ui = min(max(u[i], -1.0), 1.0)
-        mag = min(max((abs(ui) - deadband[i]) / (1.0 - deadband[i]), 0.0), 1.0)
-        sign = 1.0 if ui > 0.0 else (-1.0 if ui < 0.0 else 0.0)
-        target = max_rate[i] * (sign * mag)
-        rate[i] = rate[i] + alpha[i] * (target - rate[i])
-
-
-@njit(cache=True)
 def _actuate(u, rate, max_rate, deadband, alpha, kv, torque, ctrl, servo, ff,
              forcerange):  # pragma: no cover
-    """:func:`_spools`, then the servo's rate, feed-forward and torque-limit inputs.
+    """Valves, spool lag (``rate`` in place), then the servo's rate/feed-forward/limits.
 
-    Returns False, touching nothing, if ``u`` is not finite.
+    :func:`valve` of ``u`` clipped to [-1, 1], with the same IEEE operations, element by
+    element, as the vectorised form (``np.sign`` of 0 is 0). Returns False, touching
+    nothing, if ``u`` is not finite.
     """
     for i in range(rate.size):
         if not math.isfinite(u[i]):
             return False
-    _spools(u, rate, max_rate, deadband, alpha)
     for i in range(rate.size):
+        ui = min(max(u[i], -1.0), 1.0)
+        mag = min(max((abs(ui) - deadband[i]) / (1.0 - deadband[i]), 0.0), 1.0)
+        sign = 1.0 if ui > 0.0 else (-1.0 if ui < 0.0 else 0.0)
+        rate[i] = rate[i] + alpha[i] * (max_rate[i] * (sign * mag) - rate[i])
         f = kv[i] * rate[i]
         ctrl[servo + i] = rate[i]
         ctrl[ff + i] = f

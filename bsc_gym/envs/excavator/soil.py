@@ -250,6 +250,8 @@ class SoilGrid:
         self.max_step_y = spec.dy_m * math.tan(math.radians(config.repose_angle_deg))
         ty, tx = -(-spec.ny // TILE), -(-spec.nx // TILE)
         self.tiles = np.zeros((ty, tx), dtype=bool)  # where heights may be unsettled
+        self._moved = np.zeros((ty, tx), dtype=bool)  # scratch of the kernels
+        self._scratch = np.zeros((spec.ny, spec.nx))
         self.cells_relaxed = 0  # cells the last relax() call visited
         #: Bumped whenever the heights change (and only then): render re-uploads, the
         #: profile and the volume are cached on it. Heights change only through the
@@ -353,7 +355,7 @@ class SoilGrid:
         vol = float(cut_swept(self.h, self.x, self.y, r0, r1, c0, c1, p0, p1,
                               np.ascontiguousarray(lateral, dtype=np.float64),
                               0.5 * self.config.bucket_width_m, 0.5 * max(s.dx_m, s.dy_m),
-                              s.floor_z_m, room_m3, s.cell_area_m2))
+                              s.floor_z_m, room_m3, s.cell_area_m2, self._scratch))
         if vol > 0.0:
             self._mark(r0, r1, c0, c1)
             self.version += 1
@@ -391,7 +393,7 @@ class SoilGrid:
         self.cells_relaxed = 0
         if self.config.relax_passes == 0 or not self.tiles.any():
             return
-        visited, changed = relax_tiles(self.h, self.tiles, TILE, self.max_step_x,
+        visited, changed = relax_tiles(self.h, self.tiles, self._moved, TILE, self.max_step_x,
                                        self.max_step_y, self.config.relax_passes, SETTLED_M)
         self.cells_relaxed = int(visited)
         if changed:
@@ -412,10 +414,14 @@ class SoilGrid:
         Returns:
             ``(cut, bucket content after, to truck, to trench, lost)`` [m³].
         """
+        if not cut_ok and bucket_m3 <= retained_m3 and not self.tiles.any():
+            # nothing to cut, pour or relax: what the kernel would return, without it
+            self.cells_relaxed = 0
+            return 0.0, (0.0 if bucket_m3 < 1e-12 else bucket_m3), 0.0, 0.0, 0.0
         cut, bucket, to_truck, to_trench, to_lost, visited, changed = kernels.soil_step(
             self.h, self.x, self.y, self.tiles, TILE, self.config.relax_passes, self.params,
             center0, center1, lateral, cut_ok, room_m3, bucket_m3, retained_m3, pour_max_m3,
-            truck_box)
+            truck_box, self._scratch, self._moved)
         self.cells_relaxed = visited
         if changed:
             self.version += 1

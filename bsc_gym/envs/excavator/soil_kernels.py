@@ -10,11 +10,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit("int64(float64[:, ::1], int64, int64, int64, int64, float64, float64)", cache=True)
 def _relax_pair(h, i0, j0, i1, j1, limit, tol):  # pragma: no cover
     """Move a quarter of the pair's excess height difference downhill.
 
@@ -34,7 +33,7 @@ def _relax_pair(h, i0, j0, i1, j1, limit, tol):  # pragma: no cover
 
 
 @njit(cache=True)
-def relax_tiles(h, tiles, tile, max_x, max_y, passes, tol):  # pragma: no cover
+def relax_tiles(h, tiles, moved, tile, max_x, max_y, passes, tol):  # pragma: no cover
     """Angle-of-repose passes over the active tiles of ``h``.
 
     Returns ``(cells visited, whether any height changed)``.
@@ -45,11 +44,14 @@ def relax_tiles(h, tiles, tile, max_x, max_y, passes, tol):  # pragma: no cover
     difference (beyond ``max_x`` along rows, ``max_y`` along columns) downhill, applied
     to both cells at once, so volume is conserved exactly up to rounding. Afterwards the
     active tiles are those that moved more than ``tol`` and their four neighbours; an
-    avalanche spreads tile by tile and settled ground drops out.
+    avalanche spreads tile by tile and settled ground drops out. ``moved`` is scratch of
+    ``tiles``' shape (no allocation here: it would cost compile time).
     """
     ny, nx = h.shape
     ty, tx = tiles.shape
-    moved = np.zeros((ty, tx), dtype=np.bool_)
+    for a in range(ty):
+        for b in range(tx):
+            moved[a, b] = False
     visited = 0
     changed = False
     for _ in range(passes):
@@ -79,7 +81,9 @@ def relax_tiles(h, tiles, tile, max_x, max_y, passes, tol):  # pragma: no cover
                                 hit = True
                 if hit:
                     moved[a, b] = True
-    tiles[:, :] = False
+    for a in range(ty):
+        for b in range(tx):
+            tiles[a, b] = False
     for a in range(ty):
         for b in range(tx):
             if moved[a, b]:
@@ -97,18 +101,21 @@ def relax_tiles(h, tiles, tile, max_x, max_y, passes, tol):  # pragma: no cover
 
 @njit(cache=True)
 def cut_swept(h, xs, ys, r0, r1, c0, c1, p0, p1, lat, half_w, half_cell, floor, room,
-              cell_area):  # pragma: no cover
+              cell_area, dh):  # pragma: no cover
     """Lower the cells swept by an edge moving ``p0 -> p1`` to its height; returns m³.
 
     The edge is a segment of half-width ``half_w`` along the unit ``lat`` (xy); a cell
     is swept if its centre lies within the path (padded by ``half_cell`` along the
     motion) and within ``half_w`` of the path's centre line. The edge height is
     interpolated along the motion and floored at ``floor``. At most ``room`` m³ is
-    removed, every cell's cut scaled alike.
+    removed, every cell's cut scaled alike. ``dh``: scratch of at least the window's
+    shape (no allocation here: it would cost compile time).
     """
     nr = r1 - r0
     nc = c1 - c0
-    dh = np.zeros((nr, nc))
+    for i in range(nr):
+        for j in range(nc):
+            dh[i, j] = 0.0
     mx = p1[0] - p0[0]
     my = p1[1] - p0[1]
     length2 = mx * mx + my * my
@@ -181,7 +188,10 @@ G_MAX_X, G_MAX_Y, G_TOL, G_X_LO, G_X_HI, G_Y_LO, G_Y_HI = range(9, 16)
 N_PARAMS = 16
 
 
-@njit(cache=True)
+#: Explicit signatures on the helpers the kernels call with literal ints: without them
+#: numba compiles a specialization per literal (each costs compile time at a cold start).
+@njit("UniTuple(int64, 4)(float64, float64, float64, float64, int64, float64[::1], int64, "
+      "int64)", cache=True)
 def window(x_lo, x_hi, y_lo, y_hi, margin, g, ny, nx):  # pragma: no cover
     """Row/column bounds ``(r0, r1, c0, c1)`` (exclusive) of the cells over a box.
 
@@ -194,7 +204,7 @@ def window(x_lo, x_hi, y_lo, y_hi, margin, g, ny, nx):  # pragma: no cover
     return max(r0, 0), min(r1, ny), max(c0, 0), min(c1, nx)
 
 
-@njit(cache=True)
+@njit("boolean(boolean[:, ::1], int64, int64, int64, int64, int64)", cache=True)
 def mark(tiles, tile, r0, r1, c0, c1):  # pragma: no cover
     """Mark the tiles over rows ``r0:r1``, columns ``c0:c1`` unsettled; False if empty."""
     if r0 >= r1 or c0 >= c1:
@@ -221,7 +231,7 @@ def edge_depth(h, xs, ys, g, center, lateral, pad, reach):  # pragma: no cover
     return buried_depth(h, xs, ys, r0, r1, c0, c1, center, lateral, g[G_HALF_W], reach)
 
 
-@njit(cache=True)
+@njit("int64(float64)", cache=True)
 def _round_half_even(v):  # pragma: no cover
     """Python's ``round(v)`` of a float (ties to even), as an int."""
     f = math.floor(v)
@@ -231,7 +241,8 @@ def _round_half_even(v):  # pragma: no cover
     return int(f)
 
 
-@njit(cache=True)
+@njit("float64(float64[:, ::1], boolean[:, ::1], int64, float64[::1], float64, float64, "
+      "float64)", cache=True)
 def deposit(h, tiles, tile, g, x, y, volume):  # pragma: no cover
     """:meth:`~.soil.SoilGrid.deposit` compiled: ``volume`` over 3 x 3 cells at (x, y).
 
@@ -254,7 +265,7 @@ def deposit(h, tiles, tile, g, x, y, volume):  # pragma: no cover
 
 @njit(cache=True)
 def soil_step(h, xs, ys, tiles, tile, passes, g, p0, p1, lat, cut_ok, room, bucket,
-              retained, pour_max, truck):  # pragma: no cover
+              retained, pour_max, truck, scratch, moved):  # pragma: no cover
     """One control period of v0's soil bookkeeping after the physics step, fused.
 
     In order (as :meth:`~.world_mujoco.ExcavatorWorld.apply` describes): the edge moving
@@ -263,7 +274,8 @@ def soil_step(h, xs, ys, tiles, tile, passes, g, p0, p1, lat, cut_ok, room, buck
     into the truck when the edge is over the ``truck`` box ``(x0, x1, y0, y1)``, else
     onto the soil (:func:`deposit`) or off it (lost); the swept window (3 cells of
     margin) is marked when soil was cut; the unsettled tiles relax (``passes`` passes,
-    :func:`relax_tiles`).
+    :func:`relax_tiles`). ``scratch`` (``h``'s shape) and ``moved`` (``tiles``') are
+    their work arrays.
 
     Returns:
         ``(cut, bucket, to_truck, to_trench, to_lost, cells visited, heights changed)``
@@ -278,7 +290,7 @@ def soil_step(h, xs, ys, tiles, tile, passes, g, p0, p1, lat, cut_ok, room, buck
                                 min(p0[1], p1[1]) - pad, max(p0[1], p1[1]) + pad, 0, g, ny, nx)
         if r0 < r1 and c0 < c1:
             cut = cut_swept(h, xs, ys, r0, r1, c0, c1, p0, p1, lat, g[G_HALF_W],
-                            g[G_HALF_CELL], g[G_FLOOR], room, g[G_AREA])
+                            g[G_HALF_CELL], g[G_FLOOR], room, g[G_AREA], scratch)
             if cut > 0.0:
                 mark(tiles, tile, r0, r1, c0, c1)
                 changed = True
@@ -305,7 +317,12 @@ def soil_step(h, xs, ys, tiles, tile, passes, g, p0, p1, lat, cut_ok, room, buck
                                 max(p0[1], p1[1]), 3, g, ny, nx)
         mark(tiles, tile, r0, r1, c0, c1)
     visited = 0
-    if passes > 0 and tiles.any():
-        visited, moved = relax_tiles(h, tiles, tile, g[G_MAX_X], g[G_MAX_Y], passes, g[G_TOL])
-        changed = changed or moved
+    active = False
+    for a in range(tiles.shape[0]):
+        for b in range(tiles.shape[1]):
+            active = active or tiles[a, b]
+    if passes > 0 and active:
+        visited, relaxed = relax_tiles(h, tiles, moved, tile, g[G_MAX_X], g[G_MAX_Y], passes,
+                                       g[G_TOL])
+        changed = changed or relaxed
     return cut, bucket, to_truck, to_trench, to_lost, visited, changed
