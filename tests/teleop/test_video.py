@@ -38,9 +38,12 @@ def _model(path):
 
 
 def _frames(path):
-    """Every frame of an MP4, read back with imageio (its ffmpeg plugin)."""
-    imageio = pytest.importorskip("imageio.v2")
-    return np.stack(imageio.mimread(str(path), format="FFMPEG", memtest=False))
+    """Every frame of an MP4, read back with imageio's ffmpeg reader (imageio-ffmpeg)."""
+    import imageio_ffmpeg
+
+    reader = imageio_ffmpeg.read_frames(str(path))
+    w, h = next(reader)["size"]
+    return np.stack([np.frombuffer(raw, dtype=np.uint8).reshape(h, w, 3) for raw in reader])
 
 
 def test_side_by_side_fresh_run_manual_left_bsc_right(pygame, tmp_path, capsys):
