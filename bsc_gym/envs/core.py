@@ -119,6 +119,20 @@ def consecutive(addresses: Sequence[int]) -> slice | list[int]:
     return flat
 
 
+def touching(data: Any, geom_a: int, geom_b: int) -> bool:
+    """Whether MuJoCo ``data`` has a contact between geoms ``geom_a`` and ``geom_b``.
+
+    One read of the contact pairs (a few rows), tested as Python ints; no contact
+    struct is touched when there are no contacts.
+    """
+    if not data.ncon:
+        return False
+    for g1, g2 in data.contact.geom[: data.ncon].tolist():
+        if (g1 == geom_a and g2 == geom_b) or (g1 == geom_b and g2 == geom_a):
+            return True
+    return False
+
+
 @dataclass
 class State:
     """What a world reports after a reset or a control period.

@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 
 from ...validation import FloatArray, check_real
-from ..core import MUJOCO, RENDER, DofSet, DofSpec, SensorSpec, State, consecutive
+from ..core import MUJOCO, RENDER, DofSet, DofSpec, SensorSpec, State, consecutive, touching
 from ..rendering import RendersOffscreen
 from .inner_loop import InnerLoop, InnerLoopConfig
 
@@ -113,14 +113,10 @@ class QuadrotorWorld(RendersOffscreen):
 
     def _state(self, command: FloatArray) -> State:
         d = self.data
-        touching = False
-        if d.ncon:  # the contact struct's views are built only when there are contacts
-            pairs = d.contact.geom[: d.ncon]
-            touching = bool(np.any((pairs == self._hull).any(axis=1)
-                                   & (pairs == self._ground).any(axis=1)))
         return State(t=float(d.time), q=d.qpos[self._qsel].copy(),
                      qd=d.qvel[self._vsel].copy(), command=command,
-                     sensors={"ground_contact": touching, "thrust_n": d.act.copy()})
+                     sensors={"ground_contact": touching(d, self._hull, self._ground),
+                              "thrust_n": d.act.copy()})
 
     def render(self, width: int, height: int, camera: str = "side",
                depth: bool = False) -> np.ndarray:

@@ -13,7 +13,7 @@ import numpy as np
 from ...shared_control.manipulation import ur5_chain
 from ...validation import FloatArray, check_real
 from ..arm import ArmWorld
-from ..core import KINEMATICS, MUJOCO, RENDER, SCENE, SensorSpec, State
+from ..core import KINEMATICS, MUJOCO, RENDER, SCENE, SensorSpec, State, touching
 from .surface import CylinderPatch, SurfaceConfig, tool_pose
 
 ASSET = pathlib.Path(__file__).parent / "assets" / "ur5_surface.xml"
@@ -182,11 +182,7 @@ class UR5SurfaceWorld(UR5Arm):
 
     def _state(self, command: FloatArray) -> State:
         d = self.data
-        touching = False
-        if d.ncon:  # the contact struct's views only when there are contacts
-            pairs = d.contact.geom[: d.ncon]
-            touching = bool(np.any((pairs == self._tip_geom).any(axis=1)
-                                   & (pairs == self._surface_geom).any(axis=1)))
-        return self._arm_state(command, in_contact=touching,
+        return self._arm_state(command,
+                               in_contact=touching(d, self._tip_geom, self._surface_geom),
                                tip_compression_m=-float(d.qpos[self._spring]),
                                tip_true=d.site_xpos[self._tip_site].copy())
