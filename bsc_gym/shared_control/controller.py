@@ -417,7 +417,8 @@ class BSCController:
         cfg = self.config
         lam = self._subgoals
         a_cl = lam - x
-        has_input = math.sqrt(float(u @ u)) >= cfg.zero_input_tol
+        norm_u = math.sqrt(float(u @ u))
+        has_input = norm_u >= cfg.zero_input_tol
         visited: int | None = None
         adjusted: int | None = None
 
@@ -445,7 +446,7 @@ class BSCController:
                 u_b = clip((1.0 - w) * u + w * u_auto, cfg.low, cfg.high)
                 return u_b, self._diagnostics(pred, w, u_auto, None, None, True)
 
-        pred = self._predictor.predict_unchecked(x, u, self._last, a_cl)
+        pred = self._predictor.predict_unchecked(x, u, self._last, a_cl, norm_u)
         k = pred.target
         d_k = a_cl[k]
         norm_k = math.sqrt(float(d_k @ d_k))

@@ -20,13 +20,16 @@ def closed_loop_actions(x: ArrayLike, subgoals: ArrayLike) -> FloatArray:
     return lam - pos
 
 
-def angles_from(action: FloatArray, a_cl: FloatArray, zero_tol: float = ZERO_TOL) -> FloatArray:
+def angles_from(action: FloatArray, a_cl: FloatArray, zero_tol: float = ZERO_TOL,
+                norm_a: float | None = None) -> FloatArray:
     """Angles between ``action (m,)`` and each row of ``a_cl (n, m)`` (no validation).
 
     Degenerate pairs (either vector shorter than ``zero_tol``) get ``pi``: already being
-    at a subgoal, or giving no input, is no evidence of seeking it.
+    at a subgoal, or giving no input, is no evidence of seeking it. ``norm_a``: the
+    caller's ``sqrt(action @ action)`` when it has it (the same float).
     """
-    norm_a = math.sqrt(float(action @ action))
+    if norm_a is None:
+        norm_a = math.sqrt(float(action @ action))
     if norm_a < zero_tol:
         return np.full(a_cl.shape[0], np.pi)
     norm_cl = np.sqrt((a_cl * a_cl).sum(axis=1))

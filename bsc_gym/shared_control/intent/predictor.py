@@ -101,17 +101,21 @@ class SubgoalPredictor:
         action: FloatArray,
         last: int | None,
         a_cl: FloatArray | None = None,
+        norm: float | None = None,
     ) -> Prediction:
         """:meth:`predict` without argument validation, for callers that validated.
 
-        ``a_cl`` may pass the precomputed ``subgoals - x``.
+        ``a_cl`` may pass the precomputed ``subgoals - x``, ``norm`` the action's
+        ``sqrt(action @ action)``.
         """
-        has_input = math.sqrt(float(action @ action)) >= self.zero_tol
+        if norm is None:
+            norm = math.sqrt(float(action @ action))
+        has_input = norm >= self.zero_tol
         if not has_input and self.previous is not None:
             return self.previous
         if a_cl is None:
             a_cl = self.subgoals - x
-        theta = angles_from(action, a_cl, self.zero_tol)
+        theta = angles_from(action, a_cl, self.zero_tol, norm)
         prior = self._uniform if last is None else self.transition_matrix[last]
         pred = combine(theta, prior)
         if has_input:
