@@ -278,8 +278,8 @@ class BSCController:
         self._frozen: tuple[Any, float] | None = None
         self._swai.reset()
         self._n_adjustments = 0
-        self._aehr_key: tuple[Any, ...] | None = None
-        self._aehr_cached: tuple[AEHR, FloatArray] | None = None
+        # (last, k) -> (both subgoals' bytes, AEHR, half edges); a moved subgoal rebuilds
+        self._aehr_cache: dict[tuple[int, int], tuple[bytes, AEHR, FloatArray]] = {}
         self._ready = True
 
     def _require_reset(self) -> None:
@@ -382,17 +382,18 @@ class BSCController:
     def _aehr_of(self, last: int, k: int) -> tuple[AEHR, FloatArray]:
         """The AEHR between subgoals ``last`` and ``k`` and its half edges, cached.
 
-        It depends on those two subgoals only: rebuilt when either index or either
-        subgoal changed (an adjustment, a reset).
+        It depends on those two subgoals only: kept per pair, rebuilt when either
+        subgoal moved (an adjustment; a reset clears the cache).
         """
         lam = self._subgoals
-        key = (last, k, lam[last].tobytes(), lam[k].tobytes())
-        if self._aehr_key != key:
+        ends = lam[last].tobytes() + lam[k].tobytes()
+        hit = self._aehr_cache.get((last, k))
+        if hit is None or hit[0] != ends:
             cfg = self.config
             box = AEHR.around(lam[last], lam[k], mu=cfg.hstf_mu, kappa=cfg.hstf_kappa,
                               xi=cfg.hstf_xi, min_edge=cfg.aehr_min_edge)
-            self._aehr_key, self._aehr_cached = key, (box, 0.5 * box.edges)
-        return self._aehr_cached
+            hit = self._aehr_cache[(last, k)] = (ends, box, 0.5 * box.edges)
+        return hit[1], hit[2]
 
     def _swai_cap(self, box: AEHR) -> FloatArray | float | None:
         """The cap on this adjustment (``BSCConfig.swai_cap``)."""
@@ -425,7 +426,7 @@ class BSCController:
         if self._in_aehr:
             pred, xi = self._frozen  # type: ignore[misc]
             k = pred.target
-            reached = float(np.max(np.abs(a_cl[k]))) <= cfg.sa_reach_tol
+            reached = float(np.abs(a_cl[k]).max()) <= cfg.sa_reach_tol
             assert self._aehr is not None
             if reached or not bool(np.all(np.abs(x - self._aehr.center) <= self._aehr_half)):
                 if np.any(self._swai.rho != 0.0):
@@ -459,7 +460,7 @@ class BSCController:
         scores = self._visit_scores(a_cl)
         score_last = float(scores[self._last])
         entered = False
-        if cfg.mode == "bsc_sa" and float(np.max(np.abs(d_k))) > cfg.sa_reach_tol:
+        if cfg.mode == "bsc_sa" and float(np.abs(d_k).max()) > cfg.sa_reach_tol:
             box, half = self._aehr_of(self._last, k)
             if bool(np.all(np.abs(x - box.center) <= half)):  # box.contains(x), x checked
                 self._in_aehr = entered = True
