@@ -14,6 +14,10 @@
     <global offwidth="640" offheight="480"/>
     <quality shadowsize="0"/>
     <headlight ambient="0.45 0.45 0.45" diffuse="0.55 0.55 0.55"/>
+    <!-- Clip planes relative to the model's extent, which the soil tendons' anchors
+         (100 m away) inflate to ~100 m: the default near plane (0.01 x extent = 1 m) cut
+         the stick and the bucket out of every frame. 0.02 m .. 5 m. -->
+    <map znear="0.0002" zfar="0.05"/>
   </visual>
   <asset>
     <hfield name="soil" nrow="48" ncol="64" size="0.20 0.15 0.20 0.01"/>
@@ -110,9 +114,9 @@
          length rates are the edge's velocity along x, y, z (within 0.7 %). Their
          friction loss is set every control step from the Fundamental Earthmoving
          Equation, zero when the edge is out of the soil. -->
-    <spatial name="soil_x" frictionloss="0" solreffriction="0.004 1" solimpfriction="0.99 0.999 0.001"><site site="anchor_x"/><site site="tip"/></spatial>
-    <spatial name="soil_y" frictionloss="0" solreffriction="0.004 1" solimpfriction="0.99 0.999 0.001"><site site="anchor_y"/><site site="tip"/></spatial>
-    <spatial name="soil_z" frictionloss="0" solreffriction="0.004 1" solimpfriction="0.99 0.999 0.001"><site site="anchor_z"/><site site="tip"/></spatial>
+    <spatial name="soil_x" group="3" frictionloss="0" solreffriction="0.004 1" solimpfriction="0.99 0.999 0.001"><site site="anchor_x"/><site site="tip"/></spatial>
+    <spatial name="soil_y" group="3" frictionloss="0" solreffriction="0.004 1" solimpfriction="0.99 0.999 0.001"><site site="anchor_y"/><site site="tip"/></spatial>
+    <spatial name="soil_z" group="3" frictionloss="0" solreffriction="0.004 1" solimpfriction="0.99 0.999 0.001"><site site="anchor_z"/><site site="tip"/></spatial>
   </tendon>
 
   <actuator>
