@@ -193,9 +193,24 @@ class NetFTClient:
             self._offset = np.mean(got, axis=0)
         return self._offset.copy()
 
-    def sample(self, now: float | None = None) -> FTSample:
-        """The newest sample, checked: fresh, healthy status, advancing sequence."""
+    def sample(self, now: float | None = None, newer_than: float | None = None,
+               wait_s: float = 0.0) -> FTSample:
+        """The newest sample, checked: fresh, healthy status, advancing sequence.
+
+        Args:
+            now: the time [s, monotonic] its age is measured at (default: now).
+            newer_than: wait up to ``wait_s`` for a sample that arrived after this time
+                (a sample taken with the robot state that arrived then).
+            wait_s: how long to wait for it (then the newest is checked as it is).
+        """
+        deadline = time.monotonic() + wait_s
         with self._cond:
+            while newer_than is not None and not self._closed and (
+                    self._latest is None or self._latest.wall <= newer_than):
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    break
+                self._cond.wait(left)
             s = self._latest
             offset = self._offset
         now = time.monotonic() if now is None else now

@@ -161,6 +161,7 @@ class _URRtdeWorld(HardwareWorld):
         self._netft: NetFTClient | None = None
         self.rig: RigChannel | None = None
         self._send_lock = threading.Lock()
+        self._stepping = False
         self._beat = 0
         self._dout = 0
         self._tare_g = np.zeros(3)
@@ -282,9 +283,8 @@ class _URRtdeWorld(HardwareWorld):
             elif command[6] < -0.5:
                 self._dout = 0
         qd = np.asarray(command[:6], dtype=np.float64) * self._scale
-        moving = bool(np.any(qd != 0.0))
-        try:
-            self._send_raw(qd, mode=1 if moving else 0)
+        try:  # mode 1 (speedj) while stepping; a stop outside stepping is mode 0 (stopj)
+            self._send_raw(qd, mode=1 if self._stepping else 0)
         except OSError as exc:
             self._link_lost(f"RTDE send failed ({exc})")
 
@@ -300,9 +300,20 @@ class _URRtdeWorld(HardwareWorld):
         if self.rig is not None:
             self.rig.close()
 
+    def apply(self, command: FloatArray) -> State:
+        """As :meth:`HardwareWorld.apply`; its commands go out as speedj (mode 1)."""
+        self._stepping = True
+        return super().apply(command)
+
+    def stop(self, reason: str = "stop", *, flush: bool = False) -> None:
+        """As :meth:`HardwareWorld.stop`; the stop goes out as stopj (mode 0)."""
+        self._stepping = False
+        super().stop(reason, flush=flush)
+
     # ------------------------------------------------------------ reset
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> State:
         """Stop the arm; with a rig channel, reset the scene (``options`` go to it)."""
+        self._stepping = False
         self._reset_options = dict(options or {})
         return super().reset(seed=seed, options=options)
 
@@ -344,7 +355,10 @@ class _URRtdeWorld(HardwareWorld):
         if reset:
             self._netft.tare(self.config.tare_samples, self.config.read_timeout_s)
             self._tare_g = g_b
-        s = self._netft.sample(now=max(frame.wall, time.monotonic() - self.dt))
+        # the sensor's record of this period was sent with the state: wait for it briefly
+        period = self.dt / self.config.time_scale
+        s = self._netft.sample(now=max(frame.wall, time.monotonic() - period),
+                               newer_than=frame.wall - 0.5 * period, wait_s=0.5 * period)
         force = s.force + self.config.payload_kg * (g_b - self._tare_g)
         return force, s.torque
 

@@ -253,7 +253,12 @@ class RtdeEmulator(RealTimeRig):
         command = np.concatenate([target, [a, grip]])
         if beat != self.beat:  # the script's watchdog watches the heartbeat
             self.beat = beat
-            self.accept(command)
+            if mode == 1:  # speedj: the client steps (ends the hold after a reset)
+                self.accept(command)
+            else:  # stopj: a stop holds a held machine still
+                self.command = command
+                self.silent_ticks = 0
+                self.watchdog_fired = False
         else:
             self.command = command if not self.watchdog_fired else self.stop_command()
 
