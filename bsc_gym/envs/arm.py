@@ -42,8 +42,8 @@ class ArmWorld(RendersOffscreen):
         self.seed_q = np.asarray(seed_q, dtype=np.float64)
         self._qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in joints])
         self._vadr = np.array([model.jnt_dofadr[model.joint(j).id] for j in joints])
-        self._qsel = consecutive(self._qadr)  # ``qpos[_qsel]``: the joints (copy it)
-        self._vsel = consecutive(self._vadr)
+        self._qsel = consecutive(self._qadr.tolist())  # ``qpos[_qsel]``: the joints (copy)
+        self._vsel = consecutive(self._vadr.tolist())
         self._rng = np.random.default_rng(0)
 
     def _place_arm(self, target: FloatArray) -> None:

@@ -275,6 +275,7 @@ class BSCController:
         self._begin_leg()
         self._in_aehr = False
         self._aehr: AEHR | None = None
+        self._aehr_half: FloatArray = np.zeros(self.dim)  # half edges of ``_aehr``
         self._frozen: tuple[Any, float] | None = None
         self._swai.reset()
         self._n_adjustments = 0

@@ -96,7 +96,7 @@ class InnerLoop:
         """Start holding attitude ``pitch``."""
         self.pitch_ref = float(pitch)
 
-    def thrusts(self, command: FloatArray, vel: FloatArray, pitch: float,
+    def thrusts(self, command: FloatArray, vel: FloatArray | tuple[float, float], pitch: float,
                 rate: float) -> FloatArray:
         """Rotor thrusts ``(left, right)`` [N] for ``command`` in [-1, 1]^3.
 
