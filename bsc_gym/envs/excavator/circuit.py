@@ -474,6 +474,22 @@ def circuit_step(u, q, spool, alpha, deadband, torque, arms, th0, inv_step, a_ex
 
 
 @njit(cache=True)
+def servo_inputs(rate, kv, tau_lo, tau_hi, ctrl, servo, ff, forcerange):  # pragma: no cover
+    """The servo's inputs for joint rates ``rate``: MuJoCo's ``ctrl`` and force limits.
+
+    The rates go to ``ctrl[servo:servo + n]``, their feed-forward ``kv * rate`` to
+    ``ctrl[ff:ff + n]``, and the relief torques less the feed-forward to rows
+    ``servo:servo + n`` of ``forcerange`` (the same operations as the vectorised form).
+    """
+    for i in range(rate.shape[0]):
+        f = kv[i] * rate[i]
+        ctrl[servo + i] = rate[i]
+        ctrl[ff + i] = f
+        forcerange[servo + i, 0] = tau_lo[i] - f
+        forcerange[servo + i, 1] = tau_hi[i] - f
+
+
+@njit(cache=True)
 def after_step(act, q, q_prev, dt, servo_force, ff_force, tau_lo, tau_hi, kp, torque, alpha,
                spool, rated, p_load, relief, stalled):  # pragma: no cover
     """After the physics: anti-windup, the delivered torques, the stall flags.

@@ -22,7 +22,7 @@ import numpy as np
 
 from ...validation import FloatArray
 from ..core import SensorSpec, State
-from .circuit import Circuit, CircuitConfig, after_step
+from .circuit import Circuit, CircuitConfig, after_step, servo_inputs
 from .hydraulics import AxisConfig  # noqa: F401  (the inherited `axes` field's annotation)
 from .soil import retained_volume_m3
 from .soil_v1 import SoilConfigV1, SoilGridV1, SoilResistance
@@ -175,11 +175,8 @@ class ExcavatorWorldV1(ExcavatorWorld):
         u = np.minimum(np.maximum(np.asarray(command, dtype=np.float64), -1.0), 1.0)
         q = d.qpos[self._qadr]
         rates = c.step(u, q)
-        ff = self._kv * rates
-        d.ctrl[self._servo] = rates
-        d.ctrl[self._ff] = ff
-        m.actuator_forcerange[self._servo, 0] = c.tau_lo - ff
-        m.actuator_forcerange[self._servo, 1] = c.tau_hi - ff
+        servo_inputs(rates, self._kv, c.tau_lo, c.tau_hi, d.ctrl, self._servo0, self._ff0,
+                     m.actuator_forcerange)
 
         center0, lateral0, tip_dir0, _ = self._edge
         rake = self._rake(tip_dir0, self._edge_velocity)
