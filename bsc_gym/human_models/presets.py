@@ -9,7 +9,11 @@ or ``planner__precision=0.1`` for a planner field):
   pushes and overshoots;
 - ``laggy`` / ``noisy``: the shared-autonomy literature's synthetic pilots on top of the
   skilled operator (repeat the last action with p = 0.8; random action with p = 0.3);
-- ``noop``: no input.
+- ``noop``: no input;
+- ``surrogate-expert``, ``surrogate-novice``, ``surrogate-laggy``, ``surrogate-noisy``:
+  a trained policy through the motor filters (:mod:`bsc_gym.rl.surrogate`; the ``rl``
+  extra). In an ``OperatorSpec``, ``family="surrogate"`` names them, with
+  ``population_seed`` for :func:`~bsc_gym.rl.surrogate.surrogate_population`.
 
 ``novice_population(n, seed)`` draws per-operator traits from the distributions in
 :data:`NOVICE_DISTRIBUTIONS`, which were calibrated on unassisted runs and on the
@@ -113,15 +117,23 @@ def _layout(task: str) -> ObservationLayout:
 def make_operator(name: str, seed: int | None = None, *, dt: float = 0.05,
                   operator_id: str | None = None, task: str = "excavator",
                   **overrides: Any) -> Operator:
-    """A preset operator (``skilled``, ``novice``, ``laggy``, ``noisy``, ``noop``).
+    """A preset operator: a scripted one or a policy-driven ``surrogate-*``.
+
+    Scripted: ``skilled``, ``novice``, ``laggy``, ``noisy``, ``noop``; the surrogates are
+    :data:`bsc_gym.rl.surrogate.SURROGATE_PRESETS`.
 
     ``task`` (a task bundle's name, e.g. ``"excavator"`` or ``"quadrotor"``) says where
     it reads its machine in the observation and which task-specific traits apply;
     ``seed`` only names it (its randomness comes from ``reset(seed=...)``).
     """
     if name not in PRESETS:
+        from ..rl import surrogate
+
+        if name in surrogate.SURROGATE_PRESETS:
+            return surrogate.make_surrogate(name, task=task, dt=dt, operator_id=operator_id,
+                                            **overrides)
         raise ValueError(f"name: unknown operator preset {name!r}; expected one of "
-                         f"{sorted(PRESETS)}")
+                         f"{sorted(PRESETS) + sorted(surrogate.SURROGATE_PRESETS)}")
     layout = _layout(task)
     oid = operator_id or (name if seed is None else f"{name}-{seed}")
     base = PRESETS[name]
@@ -161,8 +173,13 @@ def scripted_from_spec(spec: Any, dt: float, interface: str | None = None) -> Op
 
     A population member (``spec.population_seed``, ``spec.index``) or a preset, with the
     spec's trait overrides, operating ``spec.task``; ``spec.prior_cycles`` of practice
-    already done when practice is on.
+    already done when practice is on. ``spec.family == "surrogate"``: a policy-driven
+    surrogate (:func:`bsc_gym.rl.surrogate.surrogate_from_spec`).
     """
+    if spec.family == "surrogate":
+        from ..rl.surrogate import surrogate_from_spec
+
+        return surrogate_from_spec(spec, dt)
     extra = dict(spec.overrides)
     op: Any
     if spec.population_seed is not None:

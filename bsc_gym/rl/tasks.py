@@ -1,0 +1,70 @@
+"""What training on each task uses: env, dense reward, episode length, algorithm.
+
+One :class:`RLTask` per task bundle that RL supports, keyed by the bundle's name. The
+settings and the reasons for them:
+
+- ``quadrotor``: PPO. The diamond is long-horizon with a discontinuous event structure
+  (waypoints, flips, crashes that end the episode); on-policy PPO with many cheap
+  parallel steps is the robust default on 2 cores, and SAC's per-step gradient updates
+  cost more than the env step (~0.1 ms) many times over. Episodes of 15 s (1,500 steps at
+  100 Hz, one lap of a skilled pilot takes ~10 s).
+- ``excavator``: SAC. Its control period is 50 ms (20 Hz), so a lap is a few hundred
+  steps and samples are dear relative to the update; the off-policy replay reuses each
+  one. Episodes of 60 s (1,200 steps; a skilled operator loads about 4 buckets).
+
+Both train on the ``"dense"`` reward of their task (``task={"reward": "dense"}``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..errors import ConfigError
+
+
+@dataclass(frozen=True)
+class RLTask:
+    """Training settings of one task.
+
+    Attributes:
+        task: the task bundle's name (``OperatorSpec.task``).
+        env_id: the registered id trained on.
+        episode_steps: the training episode's length (``max_episode_steps``).
+        algo: ``"PPO"`` or ``"SAC"``.
+        hyper: keyword arguments of the SB3 algorithm.
+        n_envs: parallel envs (``DummyVecEnv``: on 2 cores the synchronous vector env
+            is the faster one, FACTS.md).
+    """
+
+    task: str
+    env_id: str
+    episode_steps: int
+    algo: str
+    hyper: dict[str, Any] = field(default_factory=dict)
+    n_envs: int = 4
+
+    def make_kwargs(self) -> dict[str, Any]:
+        """``gym.make`` arguments: the dense reward and the training episode length."""
+        return {"task": {"reward": "dense"}, "max_episode_steps": self.episode_steps}
+
+
+TASKS: dict[str, RLTask] = {
+    "quadrotor": RLTask(
+        "quadrotor", "bsc/QuadrotorAcrobatics-v0", 1500, "PPO",
+        {"n_steps": 512, "batch_size": 256, "learning_rate": 3e-4, "gamma": 0.99,
+         "ent_coef": 0.0, "policy_kwargs": {"net_arch": [64, 64], "log_std_init": -1.0}}),
+    "excavator": RLTask(
+        "excavator", "bsc/ExcavatorTrenchLoad-v1", 1200, "SAC",
+        {"learning_starts": 1000, "batch_size": 256, "learning_rate": 3e-4, "gamma": 0.99,
+         "train_freq": 4, "gradient_steps": 1, "policy_kwargs": {"net_arch": [64, 64]}},
+        n_envs=2),
+}
+
+
+def rl_task(name: str) -> RLTask:
+    """The settings of task ``name`` (a clear error for a task RL does not support)."""
+    if name not in TASKS:
+        raise ConfigError(f"task: expected one of {sorted(TASKS)} (the tasks with RL "
+                          f"settings), got {name!r}")
+    return TASKS[name]
