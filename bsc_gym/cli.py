@@ -351,6 +351,12 @@ def _add_learn(sub: Any, common: argparse.ArgumentParser) -> None:
     add_learn(sub, common)
 
 
+def _add_train(sub: Any, common: argparse.ArgumentParser) -> None:
+    from .rl.command import add_train
+
+    add_train(sub, common, _positive_int)
+
+
 def _add_video(sub: Any, common: argparse.ArgumentParser) -> None:
     from .teleop.command import add_video
 
@@ -367,6 +373,7 @@ SUBCOMMANDS: dict[str, Callable[[Any, argparse.ArgumentParser], None]] = {
     "teleop": _add_teleop,
     "learn": _add_learn,
     "video": _add_video,
+    "train": _add_train,
 }
 
 
