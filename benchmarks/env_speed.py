@@ -292,11 +292,12 @@ def timed_replay(label: str, env: Any, actions: np.ndarray, module: Any, repeats
         per_step.append(total / len(actions))
         physics_step.append(physics.seconds / len(actions))
         hopper.block()
-    step_s = float(np.median(per_step))
+    mid = int(np.argsort(ratios)[(len(ratios) - 1) // 2])  # the round with the median ratio
+    step_s = per_step[mid]
     print(f"{label}: {len(actions)} steps, control {1 / env.dt:.0f} Hz, {env.frame_skip} "
           f"substeps of {env.model.opt.timestep * 1e3:.0f} ms: env.step {step_s * 1e6:.0f} us "
           f"-> {1 / step_s:.0f} steps/s, real-time factor {env.dt / step_s:.0f}x; raw physics "
-          f"{np.median(physics_step) * 1e6:.0f} us -> env.step is {np.median(ratios):.2f}x its "
+          f"{physics_step[mid] * 1e6:.0f} us -> env.step is {ratios[mid]:.2f}x its "
           f"raw physics (aim <= 1.3x; {hopper.text()})")
 
 

@@ -13,7 +13,6 @@ from __future__ import annotations
 import statistics
 import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import gymnasium as gym
@@ -58,20 +57,14 @@ class Hopper:
         return self.ratios[-1]
 
     def median(self) -> float:
-        """Median ratio of the blocks so far."""
-        return statistics.median(self.ratios)
+        """Median ratio of the blocks so far (the lower middle one for an even count)."""
+        return statistics.median_low(self.ratios)
 
     def text(self) -> str:
-        """``Hopper-v5 in the same run: 1.4x (n blocks)``."""
-        return (f"Hopper-v5 in the same run {self.median():.2f}x "
-                f"(its env.step {statistics.median(self.step_s) * 1e6:.0f} us, "
+        """``Hopper-v5 in the same run 1.40x (its env.step .. us, median of n blocks)``."""
+        mid = self.ratios.index(self.median())
+        return (f"Hopper-v5 in the same run {self.ratios[mid]:.2f}x "
+                f"(its env.step {self.step_s[mid] * 1e6:.0f} us, "
                 f"median of {len(self.ratios)} blocks)")
 
 
-def interleaved(blocks: dict[str, Callable[[], float]], repeats: int) -> dict[str, float]:
-    """Run each named block once per round, ``repeats`` rounds; the median of each."""
-    runs: dict[str, list[float]] = {name: [] for name in blocks}
-    for _ in range(repeats):
-        for name, block in blocks.items():
-            runs[name].append(block())
-    return {name: statistics.median(values) for name, values in runs.items()}

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
 import sys
 import time
 from collections.abc import Callable
@@ -111,9 +110,9 @@ def main(argv: list[str] | None = None) -> int:
         hopper.block()
 
     def figures(name: str) -> tuple[float, float, float]:
-        wrapped = statistics.median(w for w, _ in runs[name])
-        env_s = statistics.median(e for _, e in runs[name])
-        return wrapped, env_s, statistics.median(w / e for w, e in runs[name])
+        """(wrapped, inner) s/step and their ratio, of the round with the median ratio."""
+        wrapped, env_s = sorted(runs[name], key=lambda r: r[0] / r[1])[(len(runs[name]) - 1) // 2]
+        return wrapped, env_s, wrapped / env_s
 
     clip, rescale = figures("ClipAction")[2], figures("RescaleAction")[2]
     print(f"{len(actions)} steps; model with {model.n_subgoals} subgoals; load average "
