@@ -281,7 +281,8 @@ class TrenchLoadTask:
                 events.append("spill")
             self._spilling = spilling
         stalled = np.asarray(s["stalled"], dtype=bool)
-        if np.any(stalled & ~self._stalled):
+        n_stalled = int(np.count_nonzero(stalled))
+        if n_stalled and (stalled > self._stalled).any():  # an axis newly stalled
             events.append("stall")
         self._stalled = stalled
 
@@ -328,11 +329,11 @@ class TrenchLoadTask:
         lost = s["to_lost_kg"] if sim else 0.0
         terms = self._reward.terms(delivered_kg=delivered,
                                    bucket_change_kg=bucket - self._bucket_kg, lost_kg=lost,
-                                   stalled_axes=int(stalled.sum()), dt=dt, tip=s["tip_pos"],
+                                   stalled_axes=n_stalled, dt=dt, tip=s["tip_pos"],
                                    bucket_kg=bucket)
         self._bucket_kg = bucket
         met.truck_load_kg = s["truck_kg"]
-        met.stall_time_s += dt * float(stalled.any())
+        met.stall_time_s += dt * (1.0 if n_stalled else 0.0)
         if sim:
             met.lost_kg = s["lost_kg"]
             met.redeposited_kg += s["to_trench_kg"]
