@@ -79,6 +79,35 @@ def scripted_fingerprint(env_id: str, cycles: int, seed: int = 7) -> str:
     """
     from bsc_gym.envs.excavator.scripted import follow_plan
 
+    env, h = _hashing_env(env_id, seed)
+    follow_plan(env, cycles)
+    h.update(np.asarray(env.unwrapped.world.soil.h, dtype=np.float64).tobytes())
+    env.close()
+    return h.hexdigest()[:16]
+
+
+def pushing_fingerprint(env_id: str, steps: int = 400, seed: int = 3) -> str:
+    """sha256 of an excavator pushing the bucket down into the soil until its axes stall.
+
+    Boom down and stick in for half of ``steps``, then stick out, with swing and bucket
+    waving: the relief valves hold the axes (``stall`` events, the anti-windup clip at
+    work). Hashed as :func:`scripted_fingerprint`.
+    """
+    env, h = _hashing_env(env_id, seed)
+    for k in range(steps):
+        env.step(np.array([0.3 * np.sin(k / 20), -1.0, -1.0 if k < steps // 2 else 1.0,
+                           0.5 * np.cos(k / 15)]))
+    h.update(np.asarray(env.unwrapped.world.soil.h, dtype=np.float64).tobytes())
+    env.close()
+    return h.hexdigest()[:16]
+
+
+def _hashing_env(env_id: str, seed: int) -> tuple[Any, Any]:
+    """``env_id`` reset with ``seed``, its ``step`` feeding every result to a sha256.
+
+    Per step: the observation, reward, flags, ``info["q"]``/``info["qd"]``, events, the
+    full metrics and every sensor of the world's state.
+    """
     env = gym.make(env_id)
     base: Any = env.unwrapped
     h = hashlib.sha256()
@@ -101,10 +130,7 @@ def scripted_fingerprint(env_id: str, cycles: int, seed: int = 7) -> str:
         return out
 
     env.step = hashing_step  # type: ignore[method-assign]
-    follow_plan(env, cycles)
-    h.update(np.asarray(base.world.soil.h, dtype=np.float64).tobytes())
-    env.close()
-    return h.hexdigest()[:16]
+    return env, h
 
 
 def update(h: Any, value: Any) -> None:
@@ -281,6 +307,10 @@ RUNS: dict[str, Callable[[int], str]] = {
         "bsc/ExcavatorTrenchLoad-v0", 2),
     "excavator-v1 scripted x2 sensors": lambda n: scripted_fingerprint(
         "bsc/ExcavatorTrenchLoad-v1", 2),
+    "excavator-v0 pushing to a stall": lambda n: pushing_fingerprint(
+        "bsc/ExcavatorTrenchLoad-v0"),
+    "excavator-v1 pushing to a stall": lambda n: pushing_fingerprint(
+        "bsc/ExcavatorTrenchLoad-v1"),
 }
 
 

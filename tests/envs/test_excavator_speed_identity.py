@@ -4,7 +4,10 @@ The golden digests in ``data/excavator_golden_digests.json`` were computed with 
 code BEFORE the issue-#18 optimizations (commit ``faa05bd`` plus the fingerprint lines
 of ``benchmarks/rollout_fingerprint.py``), by ``fingerprint(id, 300)`` (seeded random
 actions) and ``scripted_fingerprint(id, 1)`` (one scripted dig-and-dump cycle: the soil
-is cut, poured into the truck and relaxed) of that script, for both excavator ids. A
+is cut, poured into the truck and relaxed) of that script, for both excavator ids, and
+``pushing_fingerprint(id)`` (the bucket pushed down until the axes stall: the relief
+limits, the anti-windup clip, stall events), computed with the excavator package of
+``faa05bd`` and added to the file later. A
 digest that stops matching means a behaviour change: find it, do not regenerate the file.
 The file may be updated only together with a version bump (``bsc_gym.__version__``)
 that announces changed trajectories; the test checks the version it was made for.
@@ -60,6 +63,13 @@ def test_scripted_cycle_matches_golden(env_id):
         second = FP.scripted_fingerprint(env_id, 1)
     assert first == second, "two seeded scripted cycles disagree"
     assert first == GOLDEN["scripted_1"][env_id]
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_pushing_to_a_stall_matches_golden(env_id):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        assert FP.pushing_fingerprint(env_id) == GOLDEN["pushing_400"][env_id]
 
 
 def test_scripted_cycle_exercises_the_soil():
@@ -125,3 +135,21 @@ def test_soil_version_bumps_only_on_change():
     assert soil.volume_m3() == float((soil.h - soil.spec.floor_z_m).sum()
                                      * soil.spec.cell_area_m2) < before
     env.close()
+
+
+def test_pushing_rollout_stalls():
+    """The pushing digest covers stalls (relief limits and the stall test), not just motion."""
+    import gymnasium as gym
+    import numpy as np
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        env = gym.make("bsc/ExcavatorTrenchLoad-v0")
+    env.reset(seed=3)
+    stalls = 0
+    for k in range(400):
+        *_, info = env.step(np.array([0.3 * np.sin(k / 20), -1.0, -1.0 if k < 200 else 1.0,
+                                      0.5 * np.cos(k / 15)]))
+        stalls += info["events"].count("stall")
+    env.close()
+    assert stalls >= 5 and info["metrics"]["stall_time_s"] > 5.0
