@@ -15,6 +15,9 @@ import numpy as np
 
 from ...validation import FloatArray, check_real
 
+_UP = np.array([0.0, 0.0, 1.0])
+_UP.flags.writeable = False
+
 
 @dataclass(frozen=True)
 class SurfaceConfig:
@@ -81,7 +84,7 @@ class CylinderPatch:
     def normal(self, u: float, s: float) -> FloatArray:
         """Outward unit normal at ``(u, s)``."""
         phi = s / self.radius
-        return math.cos(phi) * np.array([0.0, 0.0, 1.0]) + math.sin(phi) * self.side
+        return math.cos(phi) * _UP + math.sin(phi) * self.side
 
     def point(self, u: float, s: float) -> FloatArray:
         """The surface point at ``(u, s)``."""
@@ -93,10 +96,12 @@ class CylinderPatch:
         u = float(d @ self.axis)
         radial = d - u * self.axis
         phi = math.atan2(float(radial @ self.side), float(radial[2]))
-        return u, self.radius * phi, float(np.linalg.norm(radial)) - self.radius
+        # |radial| as np.linalg.norm computes it (sqrt of the dot product), without its cost
+        return u, self.radius * phi, math.sqrt(radial.dot(radial)) - self.radius
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
+    """``a``, made read-only (shared per-step constants)."""
     a.flags.writeable = False
     return a
 
