@@ -3,56 +3,44 @@
 Issue #18 compares each ``env.step`` with its own raw physics (``mujoco.mj_step`` of the
 same substeps, timed inside the very same steps) and puts Gymnasium's Hopper-v5 beside
 it, measured the same way in the same run: a block of our env, then a block of Hopper,
-repeated, the median of each. Hopper is stepped unwrapped (as our factories' envs are,
-without ``gym.make``'s checker wrappers) with seeded uniform random actions, reset when
-it falls.
+repeated, the median of each. The Hopper block is ``env_speed``'s (unwrapped, as our
+factories' envs are; seeded uniform random actions; reset when it falls).
 """
 
 from __future__ import annotations
 
 import statistics
 import sys
-import time
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from env_speed import PhysicsTimer  # noqa: E402  (the benchmarks' shared mj_step timer)
+from env_speed import hopper_block, hopper_env  # noqa: E402  (the shared Hopper timing)
 
 
 class Hopper:
     """Hopper-v5's ``env.step`` over its raw ``mj_step``, one block at a time.
 
+    Each block is :func:`env_speed.hopper_block` (CPU clock of the thread, as every
+    figure of the speed benchmarks) over the same seeded random actions.
+
     Args:
         steps: steps per block.
-        seed: seed of the actions and of the first reset.
+        seed: seed of the actions.
     """
 
-    def __init__(self, steps: int = 1000, seed: int = 0) -> None:
-        from gymnasium.envs.mujoco import mujoco_env
-
-        self.module = mujoco_env
-        self.env = gym.make("Hopper-v5").unwrapped
+    def __init__(self, steps: int = 1500, seed: int = 0) -> None:
+        self.env = hopper_env()
         rng = np.random.default_rng(seed)
         self.actions = rng.uniform(-1, 1, (steps, *self.env.action_space.shape))
-        self.seed = seed
         self.ratios: list[float] = []
         self.step_s: list[float] = []
 
     def block(self) -> float:
         """Time one block; return (and record) env.step / mj_step."""
-        env = self.env
-        env.reset(seed=self.seed)
-        with PhysicsTimer(self.module) as physics:
-            t0 = time.perf_counter()
-            for a in self.actions:
-                _, _, term, trunc, _ = env.step(a)
-                if term or trunc:
-                    env.reset()
-            total = time.perf_counter() - t0
-        self.ratios.append(total / physics.seconds)
+        total, physics = hopper_block(self.env, self.actions)
+        self.ratios.append(total / physics)
         self.step_s.append(total / len(self.actions))
         return self.ratios[-1]
 
@@ -66,5 +54,3 @@ class Hopper:
         return (f"Hopper-v5 in the same run {self.ratios[mid]:.2f}x "
                 f"(its env.step {self.step_s[mid] * 1e6:.0f} us, "
                 f"median of {len(self.ratios)} blocks)")
-
-

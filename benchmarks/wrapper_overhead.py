@@ -13,8 +13,10 @@ Printed next to each figure, measured the same way in the same run: Gymnasium's 
 ``ClipAction`` and ``RescaleAction`` wrappers over the same env (the cost of a trivial
 action wrapper), ``SyncVectorEnv`` over two copies (its step over the two env steps
 inside it; it merges the rich ``info``), the same ``SyncVectorEnv`` over Hopper-v5, and
-Hopper-v5's own ``env.step`` over its ``mj_step``. Interleaved rounds (each measurement
-once per round), medians of ``--repeats`` (>= 3) rounds; the load average is printed.
+Hopper-v5's own ``env.step`` over its ``mj_step``. CPU clock of the thread (as
+``env_speed``: other processes on the loaded machine do not count). Interleaved rounds
+(each measurement once per round), medians of ``--repeats`` (>= 3) rounds; the load
+average is printed.
 """
 
 from __future__ import annotations
@@ -22,7 +24,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 from collections.abc import Callable
 from pathlib import Path
 
@@ -34,6 +35,7 @@ from bsc_gym.shared_control import learn_subgoals
 from bsc_gym.wrappers import BlendedSharedControl
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from env_speed import CLOCK  # noqa: E402  (CPU clock of the thread, as env_speed)
 from hopper_reference import Hopper  # noqa: E402
 
 ENV_ID = "bsc_gym:bsc/ExcavatorTrenchLoad-v0"
@@ -47,9 +49,9 @@ class InnerTimer(gym.Wrapper):
         self.seconds = 0.0
 
     def step(self, action):  # noqa: D102
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         out = self.env.step(action)
-        self.seconds += time.perf_counter() - t0
+        self.seconds += CLOCK() - t0
         return out
 
 
@@ -58,10 +60,10 @@ def replay(env: gym.Env, inners: list[InnerTimer], actions: np.ndarray) -> tuple
     env.reset(seed=0)
     for inner in inners:
         inner.seconds = 0.0
-    t0 = time.perf_counter()
+    t0 = CLOCK()
     for a in actions:
         env.step(a)
-    wrapped = time.perf_counter() - t0
+    wrapped = CLOCK() - t0
     return wrapped / len(actions), sum(i.seconds for i in inners) / len(actions)
 
 
