@@ -283,8 +283,9 @@ class SoilGrid:
     # -------------------------------------------------------------- bookkeeping
     def volume_m3(self) -> float:
         """Soil volume above the floor (cached until the heights change)."""
-        if self._volume_key != self.version:
-            self._volume = float((self.h - self.spec.floor_z_m).sum() * self.spec.cell_area_m2)
+        if self._volume_key != self.version:  # sum(h - floor), as numpy orders it
+            self._volume = float(kernels.array_sum(self.h, self.spec.floor_z_m)
+                                 * self.spec.cell_area_m2)
             self._volume_key = self.version
         return self._volume
 
@@ -438,11 +439,16 @@ class SoilGrid:
         layout = self._profile_layout.get((n, y_half_width_m))
         if layout is None:
             rows = np.flatnonzero(np.abs(self.y - float(self.y.mean())) <= y_half_width_m)
-            edges = np.linspace(0, self.spec.nx, n + 1).astype(int)
-            layout = (int(rows[0]), int(rows[-1]) + 1, edges[:-1], np.diff(edges).astype(float))
+            edges = np.linspace(0, self.spec.nx, n + 1).astype(np.int64)
+            layout = (int(rows[0]), int(rows[-1]) + 1, np.ascontiguousarray(edges[:-1]),
+                      np.diff(edges).astype(float))
             self._profile_layout[(n, y_half_width_m)] = layout
         r0, r1, starts, widths = layout
-        strip = self.h[r0:r1].mean(axis=0)
-        self._profile = np.add.reduceat(strip, starts) / widths
+        if widths.min() >= 1.0:  # the strip's mean over rows, the bins' means: compiled
+            self._profile = np.empty(n)
+            kernels.profile_bins(self.h, r0, r1, starts, widths, self._scratch[0],
+                                 self._profile)
+        else:  # more bins than columns: numpy's empty bins (and its warnings)
+            self._profile = np.add.reduceat(self.h[r0:r1].mean(axis=0), starts) / widths
         self._profile_key = key
         return self._profile

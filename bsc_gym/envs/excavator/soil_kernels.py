@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 
@@ -326,3 +327,83 @@ def soil_step(h, xs, ys, tiles, tile, passes, g, p0, p1, lat, cut_ok, room, buck
                                        g[G_TOL])
         changed = changed or relaxed
     return cut, bucket, to_truck, to_trench, to_lost, visited, changed
+
+
+# ------------------------------------------------------------------ numpy's sums, compiled
+@njit(cache=True)
+def pairwise_sum(a, lo, n, c):  # pragma: no cover
+    """``sum(a[lo:lo + n] - c)`` in numpy's order (bit-identical to ``(a - c).sum()``).
+
+    numpy adds a contiguous float64 run pairwise: below 8 terms one by one from 0.0; up
+    to 128 in 8 running partial sums combined as ``((r0+r1)+(r2+r3))+((r4+r5)+(r6+r7))``
+    plus the tail; beyond that the two halves (split at a multiple of 8) recursively.
+    (Tested against numpy on random grids, signed zeros included.)
+    """
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += a[lo + i] - c
+        return res
+    if n <= 128:
+        r0 = a[lo] - c
+        r1 = a[lo + 1] - c
+        r2 = a[lo + 2] - c
+        r3 = a[lo + 3] - c
+        r4 = a[lo + 4] - c
+        r5 = a[lo + 5] - c
+        r6 = a[lo + 6] - c
+        r7 = a[lo + 7] - c
+        i = 8
+        m = n - n % 8
+        while i < m:
+            k = lo + i
+            r0 += a[k] - c
+            r1 += a[k + 1] - c
+            r2 += a[k + 2] - c
+            r3 += a[k + 3] - c
+            r4 += a[k + 4] - c
+            r5 += a[k + 5] - c
+            r6 += a[k + 6] - c
+            r7 += a[k + 7] - c
+            i += 8
+        res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+        while i < n:
+            res += a[lo + i] - c
+            i += 1
+        return res
+    n2 = n // 2
+    n2 -= n2 % 8
+    return pairwise_sum(a, lo, n2, c) + pairwise_sum(a, lo + n2, n - n2, c)
+
+
+def array_sum(a: np.ndarray, c: float) -> float:
+    """``(a - c).sum()`` of a C-contiguous float64 array, bit-identical, without the temporary.
+
+    numpy reduces the whole array from its identity 0.0 (so all -0.0 sums to +0.0).
+    """
+    return 0.0 + float(pairwise_sum(a.reshape(-1), 0, a.size, float(c)))
+
+
+@njit(cache=True)
+def profile_bins(h, r0, r1, starts, widths, strip, out):  # pragma: no cover
+    """Mean height of rows ``r0:r1`` in bins along x, as numpy computes it.
+
+    ``h[r0:r1].mean(axis=0)`` (rows added in order to 0.0, divided by their count) into
+    ``strip``, then ``np.add.reduceat(strip, starts) / widths`` into ``out`` (each bin:
+    its first value plus the pairwise sum of the rest). Every width must be >= 1.
+    """
+    nx = h.shape[1]
+    k = r1 - r0
+    for j in range(nx):
+        acc = 0.0
+        for i in range(r0, r1):
+            acc = acc + h[i, j]
+        strip[j] = acc / k
+    nb = starts.shape[0]
+    for b in range(nb):
+        s0 = starts[b]
+        e = starts[b + 1] if b + 1 < nb else nx
+        if e - s0 <= 1:
+            out[b] = strip[s0] / widths[b]
+        else:
+            out[b] = (strip[s0] + pairwise_sum(strip, s0 + 1, e - s0 - 1, 0.0)) / widths[b]
