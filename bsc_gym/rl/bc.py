@@ -76,13 +76,13 @@ def behaviour_clone(make_env: Callable[[], Any], observations: np.ndarray,
         order = rng.permutation(len(x))
         for start in range(0, len(x), batch_size):
             idx = torch.as_tensor(order[start:start + batch_size])
-            mean = policy.get_distribution(xt[idx]).distribution.mean
+            mean = policy.get_distribution(xt[idx]).distribution.mean  # type: ignore[union-attr]
             loss = torch.mean((mean - yt[idx]) ** 2)
             opt.zero_grad()
             loss.backward()
             opt.step()
     with torch.no_grad():
-        mean = policy.get_distribution(xt).distribution.mean
+        mean = policy.get_distribution(xt).distribution.mean  # type: ignore[union-attr]
         loss_value = float(torch.mean((mean - yt) ** 2))
     out = pathlib.Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -64,7 +64,7 @@ class PopulationOperator:
         self.members = list(members)
         self.operator_id = operator_id
         self.current = self.members[0]
-        dims = {getattr(m, "dim", None) for m in self.members} - {None}
+        dims: set[int] = {int(m.dim) for m in self.members if getattr(m, "dim", None)}
         if len(dims) > 1:
             raise ConfigError(f"members: operators of different dimensions {sorted(dims)}")
         if dims:
@@ -149,7 +149,7 @@ def copilot_env_factory(task: str, kind: str, members: Sequence[Any] | None = No
     def make() -> gym.Env:
         env = base()
         pop = members if members is not None else training_population(
-            task, float(env.unwrapped.dt), n)  # type: ignore[attr-defined]
+            task, float(env.unwrapped.dt), n)
         return OperatorInTheLoop(env, PopulationOperator(pop), **args)
 
     return make

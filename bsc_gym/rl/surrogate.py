@@ -140,7 +140,9 @@ class PolicyOperator:
     def __init__(self, policy: Any, traits: SurrogateTraits, operator_id: str, *,
                  dt: float, dim: int | None = None) -> None:
         self.policy = load_policy(policy)
-        space = getattr(self.policy, "action_space", None)
+        space: Any = getattr(self.policy, "action_space", None)
+        if dim is None and space is None:
+            raise ValueError("dim: the policy has no action_space; give dim")
         self.dim = check_int("dim", int(dim if dim is not None else space.shape[0]), low=1)
         self.traits_ = traits
         self.operator_id = operator_id

@@ -33,7 +33,8 @@ BUNDLE = TaskBundle(
     run_columns="bsc_gym.envs.quadrotor.bundle:run_columns",
     teleop="bsc_gym.teleop.profiles:QUADROTOR_PROFILE",
     experiments={"quadrotor": f"{_EXP}:quadrotor",
-                 "quadrotor-learning": f"{_EXP}:quadrotor_learning"},
+                 "quadrotor-learning": f"{_EXP}:quadrotor_learning",
+                 "copilot-vs-bsc": "bsc_gym.benchmark.experiments.copilot:copilot_vs_bsc"},
 )
 
 

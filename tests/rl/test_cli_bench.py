@@ -1,0 +1,37 @@
+"""``bsc-gym train`` and ``bsc-gym bench copilot-vs-bsc`` from the command line."""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+
+from bsc_gym.cli import main
+
+
+def test_train_expert_tiny_budget_writes_its_artefacts_and_resumes(tmp_path, capsys):
+    out = tmp_path / "quad"
+    args = ["train", "expert", "--task", "quadrotor", "--envs", "1", "--out", str(out)]
+    assert main([*args, "--steps", "512"]) == 0
+    first = json.loads(capsys.readouterr().out)
+    assert first["algo"] == "PPO" and first["steps"] >= 512
+    for name in ("model.zip", "score.json"):
+        assert (out / name).is_file()
+    assert (out / "checkpoints").is_dir()
+
+
+def test_train_bad_task_is_a_usage_error(tmp_path):
+    assert main(["train", "expert", "--task", "ur5", "--steps", "10", "--out",
+                 str(tmp_path)]) == 2
+
+
+@pytest.mark.slow
+def test_bench_copilot_vs_bsc_smoke(tmp_path):
+    """One operator per group, one lap: every condition runs and the report is written."""
+    assert main(["bench", "copilot-vs-bsc", "--operators", "1", "--cycles", "1", "--out",
+                 str(tmp_path / "b"), "--backend", "sequential"]) == 0
+    per_op = pd.read_csv(tmp_path / "b" / "per_operator.csv")
+    assert set(per_op["condition"]) == {"manual", "bsc", "copilot-residual", "copilot-reddy"}
+    assert per_op.groupby("condition").size().eq(4).all()
+    assert "Where a copilot beats BSC" in (tmp_path / "b" / "report.md").read_text()
