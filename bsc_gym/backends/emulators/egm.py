@@ -9,7 +9,8 @@ line: ``listening on 127.0.0.1:PORT``. On that port number it serves
   ``objects``: the MuJoCo world's reset; the answer carries the EGM clock from which the
   new episode is stamped), ``grip`` (PWM duty: >= 0.5 closes the fingers, below opens);
   after every control period it pushes the camera frame when one is due (the centre
-  camera, 160 x 120 RGB, every ``--camera-every`` periods) and then a ``scene`` line
+  camera, 160 x 120 RGB without MuJoCo's site markers, every ``--camera-every``
+  periods: 25 Hz) and then a ``scene`` line
   (``opening``, ``finger_contacts``, ``object_pos``, the episode time ``t`` and the
   number of frames sent so far);
 - **EGM** from UDP ``PORT`` (the controller's own socket): ``EgmRobot`` datagrams to the
@@ -77,7 +78,7 @@ class EgmEmulatorConfig:
     watchdog_s: float = 0.5
     seed: int = 0
     egm_hz: float = 250.0
-    camera_every: int = 5
+    camera_every: int = 2
     faults: Faults = field(default_factory=Faults)
     log_path: str | None = None
 
@@ -102,6 +103,8 @@ class _ABBRobot:
         self.dim = 7  # qd (6) [rad/s], grip (-1 open, 1 close)
         self.grip = -1.0
         self.state: Any = None
+        self._renderer: Any = None
+        self._option: Any = None
 
     def reset(self, seed: int, options: dict[str, Any]) -> None:
         opts = {k: tuple(v) if isinstance(v, list) else v for k, v in options.items()}
@@ -111,6 +114,25 @@ class _ABBRobot:
     def step(self, command: np.ndarray) -> None:
         u = np.clip(command[:6] / self.speeds, -1.0, 1.0)
         self.state = self.world.apply(np.concatenate([u, [self.grip]]))
+
+    def camera_frame(self) -> np.ndarray:
+        """The centre camera as a camera sees it: RGB, without MuJoCo's site markers.
+
+        The simulation's own ``camera_image`` draws the sites (a grey marker at the
+        tool point covers the image centre); a real camera does not see them.
+        """
+        import mujoco
+
+        from ...envs.abb_inspection.world_mujoco import IMAGE_WH
+
+        if self._renderer is None:
+            w, h = IMAGE_WH
+            self._renderer = mujoco.Renderer(self.world.model, height=h, width=w)
+            self._option = mujoco.MjvOption()
+            self._option.sitegroup[:] = 0
+        self._renderer.update_scene(self.world.data, camera="center",
+                                    scene_option=self._option)
+        return np.ascontiguousarray(self._renderer.render())
 
     def scene(self) -> dict[str, Any]:
         s = self.state.sensors
@@ -261,7 +283,7 @@ class EgmEmulator(RealTimeRig):
         else:
             lines = []
             if new and self._steps % self.config.camera_every == 0 and self.rig_writers:
-                img = np.ascontiguousarray(self.robot.world.camera_image())
+                img = self.robot.camera_frame()
                 h, w = img.shape[:2]
                 head = json.dumps({"op": "frame", "t": self.t, "width": w, "height": h,
                                    "size": img.nbytes}) + "\n"
@@ -330,8 +352,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                          "free one; default 6511)")
     p.add_argument("--egm-hz", type=float, default=250.0,
                    help="EGM messages per robot second (default 250)")
-    p.add_argument("--camera-every", type=int, default=5,
-                   help="a camera frame every N control periods (default 5: 10 Hz)")
+    p.add_argument("--camera-every", type=int, default=2,
+                   help="a camera frame every N control periods (default 2: 25 Hz)")
 
 
 def config_from_args(args: argparse.Namespace) -> EgmEmulatorConfig:
