@@ -15,7 +15,6 @@ that announces changed trajectories; the test checks the version it was made for
 
 import importlib.util
 import json
-import math
 import pathlib
 import warnings
 
@@ -157,7 +156,7 @@ def test_pushing_rollout_stalls():
 
 
 def test_compiled_sums_match_numpy():
-    """The soil's compiled volume and profile sums equal numpy's bit for bit.
+    """The soil's compiled profile sums equal numpy's bit for bit.
 
     Random grids of the default and the fine resolution (and odd sizes), signed zeros
     and rounded (tie-prone) heights included.
@@ -167,29 +166,23 @@ def test_compiled_sums_match_numpy():
     from bsc_gym.envs.excavator import soil_kernels as k
 
     rng = np.random.default_rng(0)
+    for n in range(k.PAIRWISE_BLOCK + 1):  # numpy's pairwise block
+        a = rng.normal(0.0, 1.0, n + 3)
+        assert k.pairwise_sum(a, 3, n) == float(a[3:].sum())
     for trial in range(300):
-        ny, nx = [(48, 64), (192, 256), (20, 30), (7, 9), (10, 2400)][trial % 5]
-        h = rng.normal(0.0, 0.05, (ny, nx))
-        if trial % 3 == 0:
-            h[rng.random((ny, nx)) < 0.5] = -0.0
-        if trial % 4 == 0:
-            h = np.round(h, 3)
-        floor = -0.15
-        for c in (floor, 0.0):
-            got, expected = k.array_sum(h, c), float((h - c).sum())
-            assert got == expected and math.copysign(1, got) == math.copysign(1, expected)
-    zeros = np.full((48, 64), -0.0)
-    assert math.copysign(1, k.array_sum(zeros, 0.0)) == math.copysign(1, float(zeros.sum()))
-    for trial in range(300):
-        ny, nx = [(48, 64), (192, 256), (20, 30), (7, 9), (10, 2400)][trial % 5]
+        ny, nx = [(48, 64), (192, 256), (20, 30), (7, 9), (10, 1000)][trial % 5]
         h = rng.normal(0.0, 0.05, (ny, nx))
         if trial % 3 == 0:
             h[rng.random((ny, nx)) < 0.7] = -0.0
+        if trial % 4 == 0:
+            h = np.round(h, 3)
         bins = [8, 5, 3][trial % 3]
         r0 = int(rng.integers(0, ny - 5))
         r1 = r0 + int(rng.integers(1, 5))
         edges = np.linspace(0, nx, bins + 1).astype(np.int64)
         starts, widths = np.ascontiguousarray(edges[:-1]), np.diff(edges).astype(float)
+        if widths.max() > k.PAIRWISE_BLOCK + 1:
+            continue  # SoilGrid.profile leaves these to numpy
         out = np.empty(bins)
         k.profile_bins(h, r0, r1, starts, widths, np.empty(nx), out)
         expected = np.add.reduceat(h[r0:r1].mean(axis=0), starts) / widths

@@ -283,9 +283,8 @@ class SoilGrid:
     # -------------------------------------------------------------- bookkeeping
     def volume_m3(self) -> float:
         """Soil volume above the floor (cached until the heights change)."""
-        if self._volume_key != self.version:  # sum(h - floor), as numpy orders it
-            self._volume = float(kernels.array_sum(self.h, self.spec.floor_z_m)
-                                 * self.spec.cell_area_m2)
+        if self._volume_key != self.version:
+            self._volume = float((self.h - self.spec.floor_z_m).sum() * self.spec.cell_area_m2)
             self._volume_key = self.version
         return self._volume
 
@@ -444,11 +443,12 @@ class SoilGrid:
                       np.diff(edges).astype(float))
             self._profile_layout[(n, y_half_width_m)] = layout
         r0, r1, starts, widths = layout
-        if widths.min() >= 1.0:  # the strip's mean over rows, the bins' means: compiled
+        if 1.0 <= widths.min() and widths.max() <= kernels.PAIRWISE_BLOCK + 1:
+            # the strip's mean over rows, then the bins' means: compiled
             self._profile = np.empty(n)
             kernels.profile_bins(self.h, r0, r1, starts, widths, self._scratch[0],
                                  self._profile)
-        else:  # more bins than columns: numpy's empty bins (and its warnings)
+        else:  # empty bins (more bins than columns: numpy's warnings) or very wide ones
             self._profile = np.add.reduceat(self.h[r0:r1].mean(axis=0), starts) / widths
         self._profile_key = key
         return self._profile

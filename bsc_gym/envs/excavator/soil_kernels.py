@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 
@@ -285,10 +284,14 @@ def soil_step(h, xs, ys, tiles, tile, passes, g, p0, p1, lat, cut_ok, room, buck
     ny, nx = h.shape
     cut = 0.0
     changed = False
+    # Python's min(a, b) is "b if b < a else a", max(a, b) "b if b > a else a"
+    x_lo = p1[0] if p1[0] < p0[0] else p0[0]
+    x_hi = p1[0] if p1[0] > p0[0] else p0[0]
+    y_lo = p1[1] if p1[1] < p0[1] else p0[1]
+    y_hi = p1[1] if p1[1] > p0[1] else p0[1]
     if cut_ok and room > 0.0:
         pad = g[G_PAD_CUT]
-        r0, r1, c0, c1 = window(min(p0[0], p1[0]) - pad, max(p0[0], p1[0]) + pad,
-                                min(p0[1], p1[1]) - pad, max(p0[1], p1[1]) + pad, 0, g, ny, nx)
+        r0, r1, c0, c1 = window(x_lo - pad, x_hi + pad, y_lo - pad, y_hi + pad, 0, g, ny, nx)
         if r0 < r1 and c0 < c1:
             cut = cut_swept(h, xs, ys, r0, r1, c0, c1, p0, p1, lat, g[G_HALF_W],
                             g[G_HALF_CELL], g[G_FLOOR], room, g[G_AREA], scratch)
@@ -296,7 +299,9 @@ def soil_step(h, xs, ys, tiles, tile, passes, g, p0, p1, lat, cut_ok, room, buck
                 mark(tiles, tile, r0, r1, c0, c1)
                 changed = True
     bucket += cut
-    poured = min(max(bucket - retained, 0.0), pour_max)
+    excess = bucket - retained
+    poured = 0.0 if 0.0 > excess else excess  # min(max(excess, 0.0), pour_max)
+    poured = pour_max if pour_max < poured else poured
     to_truck = 0.0
     to_trench = 0.0
     to_lost = 0.0
@@ -314,8 +319,7 @@ def soil_step(h, xs, ys, tiles, tile, passes, g, p0, p1, lat, cut_ok, room, buck
     if bucket < 1e-12:
         bucket = 0.0
     if cut > 0.0:
-        r0, r1, c0, c1 = window(min(p0[0], p1[0]), max(p0[0], p1[0]), min(p0[1], p1[1]),
-                                max(p0[1], p1[1]), 3, g, ny, nx)
+        r0, r1, c0, c1 = window(x_lo, x_hi, y_lo, y_hi, 3, g, ny, nx)
         mark(tiles, tile, r0, r1, c0, c1)
     visited = 0
     active = False
@@ -330,58 +334,44 @@ def soil_step(h, xs, ys, tiles, tile, passes, g, p0, p1, lat, cut_ok, room, buck
 
 
 # ------------------------------------------------------------------ numpy's sums, compiled
+#: Longest run :func:`pairwise_sum` adds (numpy's pairwise block; longer runs it would
+#: split recursively, which costs compile time: callers fall back to numpy).
+PAIRWISE_BLOCK = 128
+
+
 @njit(cache=True)
-def pairwise_sum(a, lo, n, c):  # pragma: no cover
-    """``sum(a[lo:lo + n] - c)`` in numpy's order (bit-identical to ``(a - c).sum()``).
+def pairwise_sum(a, lo, n):  # pragma: no cover
+    """``a[lo:lo + n].sum()`` in numpy's order, for ``n <= PAIRWISE_BLOCK``.
 
     numpy adds a contiguous float64 run pairwise: below 8 terms one by one from 0.0; up
     to 128 in 8 running partial sums combined as ``((r0+r1)+(r2+r3))+((r4+r5)+(r6+r7))``
-    plus the tail; beyond that the two halves (split at a multiple of 8) recursively.
-    (Tested against numpy on random grids, signed zeros included.)
+    plus the tail (beyond that it splits the run in halves). Tested against numpy.
     """
     if n < 8:
         res = 0.0
         for i in range(n):
-            res += a[lo + i] - c
+            res += a[lo + i]
         return res
-    if n <= 128:
-        r0 = a[lo] - c
-        r1 = a[lo + 1] - c
-        r2 = a[lo + 2] - c
-        r3 = a[lo + 3] - c
-        r4 = a[lo + 4] - c
-        r5 = a[lo + 5] - c
-        r6 = a[lo + 6] - c
-        r7 = a[lo + 7] - c
-        i = 8
-        m = n - n % 8
-        while i < m:
-            k = lo + i
-            r0 += a[k] - c
-            r1 += a[k + 1] - c
-            r2 += a[k + 2] - c
-            r3 += a[k + 3] - c
-            r4 += a[k + 4] - c
-            r5 += a[k + 5] - c
-            r6 += a[k + 6] - c
-            r7 += a[k + 7] - c
-            i += 8
-        res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-        while i < n:
-            res += a[lo + i] - c
-            i += 1
-        return res
-    n2 = n // 2
-    n2 -= n2 % 8
-    return pairwise_sum(a, lo, n2, c) + pairwise_sum(a, lo + n2, n - n2, c)
-
-
-def array_sum(a: np.ndarray, c: float) -> float:
-    """``(a - c).sum()`` of a C-contiguous float64 array, bit-identical, without the temporary.
-
-    numpy reduces the whole array from its identity 0.0 (so all -0.0 sums to +0.0).
-    """
-    return 0.0 + float(pairwise_sum(a.reshape(-1), 0, a.size, float(c)))
+    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+    i = 8
+    m = n - n % 8
+    while i < m:
+        k = lo + i
+        r0 += a[k]
+        r1 += a[k + 1]
+        r2 += a[k + 2]
+        r3 += a[k + 3]
+        r4 += a[k + 4]
+        r5 += a[k + 5]
+        r6 += a[k + 6]
+        r7 += a[k + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return res
 
 
 @njit(cache=True)
@@ -390,7 +380,8 @@ def profile_bins(h, r0, r1, starts, widths, strip, out):  # pragma: no cover
 
     ``h[r0:r1].mean(axis=0)`` (rows added in order to 0.0, divided by their count) into
     ``strip``, then ``np.add.reduceat(strip, starts) / widths`` into ``out`` (each bin:
-    its first value plus the pairwise sum of the rest). Every width must be >= 1.
+    its first value plus the pairwise sum of the rest). Every width must be between 1
+    and ``PAIRWISE_BLOCK + 1``.
     """
     nx = h.shape[1]
     k = r1 - r0
@@ -406,4 +397,4 @@ def profile_bins(h, r0, r1, starts, widths, strip, out):  # pragma: no cover
         if e - s0 <= 1:
             out[b] = strip[s0] / widths[b]
         else:
-            out[b] = (strip[s0] + pairwise_sum(strip, s0 + 1, e - s0 - 1, 0.0)) / widths[b]
+            out[b] = (strip[s0] + pairwise_sum(strip, s0 + 1, e - s0 - 1)) / widths[b]

@@ -40,7 +40,6 @@ import numpy as np
 
 from ...validation import FloatArray, check_int, check_real
 from .soil import EarthmovingEquation, G, GridSpec, SoilConfig, SoilGrid
-from .soil_kernels import array_sum
 from .soil_kernels_v1 import cut_v1, pour_samples, probe_edge, relax8
 
 #: Tile edge [cells] of the v1 relaxation's active set (smaller than v0's 8: the
@@ -271,8 +270,8 @@ class SoilGridV1(SoilGrid):
         Cached until the heights change (:attr:`version`).
         """
         if self._volume_key != self.version:
-            s = self.spec  # the layers' sums in numpy's order, compiled
-            f_sum, h_sum = float(array_sum(self.f, 0.0)), float(array_sum(self.h, 0.0))
+            s = self.spec
+            f_sum, h_sum = float(self.f.sum()), float(self.h.sum())
             self._volume = ((f_sum - s.floor_z_m * self.f.size) + (h_sum - f_sum) /
                             self.swell) * s.cell_area_m2
             self._volume_key = self.version
