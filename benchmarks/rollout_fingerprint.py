@@ -102,6 +102,29 @@ def pushing_fingerprint(env_id: str, steps: int = 400, seed: int = 3) -> str:
     return h.hexdigest()[:16]
 
 
+def spilling_fingerprint(env_id: str, seed: int = 5) -> str:
+    """sha256 of a bucket filled in the trench and emptied back over it, then off the site.
+
+    The plan's first four subgoals (ready, penetrate, drag end, curl and lift), the
+    bucket opened over the trench (soil poured back: ``spill`` events, the deposit),
+    then a fresh scoop swung away from both containers and opened (lost soil). Hashed
+    as :func:`scripted_fingerprint`.
+    """
+    from bsc_gym.envs.excavator.scripted import drive_to
+
+    env, h = _hashing_env(env_id, seed)
+    for swing in (0.0, -0.9):
+        for target in env.unwrapped.plan().q_norm[:4]:
+            drive_to(env, target, max_steps=400)
+        for _ in range(30):
+            env.step(np.array([swing, 0.0, 0.0, 0.0]))
+        for _ in range(60):
+            env.step(np.array([0.0, 0.0, 0.0, 1.0]))
+    h.update(np.asarray(env.unwrapped.world.soil.h, dtype=np.float64).tobytes())
+    env.close()
+    return h.hexdigest()[:16]
+
+
 def _hashing_env(env_id: str, seed: int) -> tuple[Any, Any]:
     """``env_id`` reset with ``seed``, its ``step`` feeding every result to a sha256.
 
@@ -311,6 +334,8 @@ RUNS: dict[str, Callable[[int], str]] = {
         "bsc/ExcavatorTrenchLoad-v0"),
     "excavator-v1 pushing to a stall": lambda n: pushing_fingerprint(
         "bsc/ExcavatorTrenchLoad-v1"),
+    "excavator-v0 spilling": lambda n: spilling_fingerprint("bsc/ExcavatorTrenchLoad-v0"),
+    "excavator-v1 spilling": lambda n: spilling_fingerprint("bsc/ExcavatorTrenchLoad-v1"),
 }
 
 

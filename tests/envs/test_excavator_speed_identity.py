@@ -6,8 +6,9 @@ of ``benchmarks/rollout_fingerprint.py``), by ``fingerprint(id, 300)`` (seeded r
 actions) and ``scripted_fingerprint(id, 1)`` (one scripted dig-and-dump cycle: the soil
 is cut, poured into the truck and relaxed) of that script, for both excavator ids, and
 ``pushing_fingerprint(id)`` (the bucket pushed down until the axes stall: the relief
-limits, the anti-windup clip, stall events), computed with the excavator package of
-``faa05bd`` and added to the file later. A
+limits, the anti-windup clip, stall events) and ``spilling_fingerprint(id)`` (soil poured
+back onto the trench and off the site: the deposit, lost soil), computed with the
+excavator package of ``faa05bd`` and added to the file later. A
 digest that stops matching means a behaviour change: find it, do not regenerate the file.
 The file may be updated only together with a version bump (``bsc_gym.__version__``)
 that announces changed trajectories; the test checks the version it was made for.
@@ -137,6 +138,13 @@ def test_soil_version_bumps_only_on_change():
     env.close()
 
 
+@pytest.mark.parametrize("env_id", IDS)
+def test_spilling_matches_golden(env_id):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        assert FP.spilling_fingerprint(env_id) == GOLDEN["spilling"][env_id]
+
+
 def test_pushing_rollout_stalls():
     """The pushing digest covers stalls (relief limits and the stall test), not just motion."""
     import gymnasium as gym
@@ -166,11 +174,8 @@ def test_compiled_sums_match_numpy():
     from bsc_gym.envs.excavator import soil_kernels as k
 
     rng = np.random.default_rng(0)
-    for n in range(k.PAIRWISE_BLOCK + 1):  # numpy's pairwise block
-        a = rng.normal(0.0, 1.0, n + 3)
-        assert k.pairwise_sum(a, 3, n) == float(a[3:].sum())
     for trial in range(300):
-        ny, nx = [(48, 64), (192, 256), (20, 30), (7, 9), (10, 1000)][trial % 5]
+        ny, nx = [(48, 64), (192, 256), (20, 30), (7, 9), (10, 1000), (6, 1030)][trial % 6]
         h = rng.normal(0.0, 0.05, (ny, nx))
         if trial % 3 == 0:
             h[rng.random((ny, nx)) < 0.7] = -0.0

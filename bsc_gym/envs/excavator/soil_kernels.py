@@ -159,27 +159,6 @@ def cut_swept(h, xs, ys, r0, r1, c0, c1, p0, p1, lat, half_w, half_cell, floor, 
     return vol
 
 
-@njit(cache=True)
-def buried_depth(h, xs, ys, r0, r1, c0, c1, p, lat, half_w, reach):  # pragma: no cover
-    """Largest ``h - p_z`` around the edge centre ``p`` (0 above the soil).
-
-    Over the cells within ``half_w`` along ``lat`` and ``reach`` across it.
-    """
-    best = 0.0
-    for i in range(r0, r1):
-        py = ys[i] - p[1]
-        for j in range(c0, c1):
-            px = xs[j] - p[0]
-            if abs(px * lat[0] + py * lat[1]) > half_w:
-                continue
-            if abs(py * lat[0] - px * lat[1]) > reach:
-                continue
-            d = h[i, j] - p[2]
-            if d > best:
-                best = d
-    return best
-
-
 # ------------------------------------------------------------------ per-step bookkeeping
 #: Layout of the float parameter vector ``g`` of :func:`edge_depth` and :func:`soil_step`
 #: (:attr:`~.soil.SoilGrid.params` fills it from the grid and soil configs).
@@ -217,50 +196,30 @@ def mark(tiles, tile, r0, r1, c0, c1):  # pragma: no cover
 
 @njit(cache=True)
 def edge_depth(h, xs, ys, g, center, lateral, pad, reach):  # pragma: no cover
-    """:meth:`~.soil.SoilGrid.depth_at` compiled: window around ``center``, buried depth.
+    """:meth:`~.soil.SoilGrid.depth_at` compiled: largest ``h - p_z`` around the edge.
 
-    ``pad``: the window's half size beyond the edge centre [m]; ``reach``: how far across
-    the edge the buried soil is searched [m].
+    Over the cells of the window ``pad`` [m] around the edge centre ``p = center`` that
+    lie within the half width along ``lateral`` and ``reach`` [m] across it (0 above the
+    soil).
     """
     ny, nx = h.shape
-    x = center[0]
-    y = center[1]
-    r0, r1, c0, c1 = window(x - pad, x + pad, y - pad, y + pad, 0, g, ny, nx)
-    if r0 >= r1 or c0 >= c1:
-        return 0.0
-    return buried_depth(h, xs, ys, r0, r1, c0, c1, center, lateral, g[G_HALF_W], reach)
-
-
-@njit("int64(float64)", cache=True)
-def _round_half_even(v):  # pragma: no cover
-    """Python's ``round(v)`` of a float (ties to even), as an int."""
-    f = math.floor(v)
-    d = v - f
-    if d > 0.5 or (d == 0.5 and f % 2.0 != 0.0):
-        f += 1.0
-    return int(f)
-
-
-@njit("float64(float64[:, ::1], boolean[:, ::1], int64, float64[::1], float64, float64, "
-      "float64)", cache=True)
-def deposit(h, tiles, tile, g, x, y, volume):  # pragma: no cover
-    """:meth:`~.soil.SoilGrid.deposit` compiled: ``volume`` over 3 x 3 cells at (x, y).
-
-    Returns what landed (0 off the grid).
-    """
-    if volume <= 0.0 or not (g[G_X_LO] <= x <= g[G_X_HI] and g[G_Y_LO] <= y <= g[G_Y_HI]):
-        return 0.0
-    ny, nx = h.shape
-    c = _round_half_even((x - g[G_X0]) / g[G_DX])  # nearest vertex
-    r = _round_half_even((y - g[G_Y0]) / g[G_DY])
-    r0, r1 = max(r - 1, 0), min(r + 2, ny)
-    c0, c1 = max(c - 1, 0), min(c + 2, nx)
-    add = (1.0 / float((r1 - r0) * (c1 - c0))) * (volume / g[G_AREA])
+    p = center
+    lat = lateral
+    r0, r1, c0, c1 = window(p[0] - pad, p[0] + pad, p[1] - pad, p[1] + pad, 0, g, ny, nx)
+    half_w = g[G_HALF_W]
+    best = 0.0
     for i in range(r0, r1):
+        py = ys[i] - p[1]
         for j in range(c0, c1):
-            h[i, j] += add
-    mark(tiles, tile, r0, r1, c0, c1)
-    return volume
+            px = xs[j] - p[0]
+            if abs(px * lat[0] + py * lat[1]) > half_w:
+                continue
+            if abs(py * lat[0] - px * lat[1]) > reach:
+                continue
+            d = h[i, j] - p[2]
+            if d > best:
+                best = d
+    return best
 
 
 @njit(cache=True)
@@ -311,11 +270,31 @@ def soil_step(h, xs, ys, tiles, tile, passes, g, p0, p1, lat, cut_ok, room, buck
         y = p1[1]
         if truck[0] <= x <= truck[1] and truck[2] <= y <= truck[3]:
             to_truck = poured
-        else:
-            to_trench = deposit(h, tiles, tile, g, x, y, poured)
-            to_lost = poured - to_trench
-            if to_trench > 0.0:
-                changed = True
+        elif g[G_X_LO] <= x <= g[G_X_HI] and g[G_Y_LO] <= y <= g[G_Y_HI]:
+            # SoilGrid.deposit: over the 3 x 3 cells at the nearest vertex, whose indices
+            # are Python's round() (ties to even) of the cell coordinates
+            vc = (x - g[G_X0]) / g[G_DX]
+            fc = math.floor(vc)
+            if vc - fc > 0.5 or (vc - fc == 0.5 and fc % 2.0 != 0.0):
+                fc += 1.0
+            vr = (y - g[G_Y0]) / g[G_DY]
+            fr = math.floor(vr)
+            if vr - fr > 0.5 or (vr - fr == 0.5 and fr % 2.0 != 0.0):
+                fr += 1.0
+            c, r = int(fc), int(fr)
+            d0 = r - 1 if r > 1 else 0
+            d1 = r + 2 if r + 2 < ny else ny
+            e0 = c - 1 if c > 1 else 0
+            e1 = c + 2 if c + 2 < nx else nx
+            add = (1.0 / float((d1 - d0) * (e1 - e0))) * (poured / g[G_AREA])
+            for i in range(d0, d1):
+                for j in range(e0, e1):
+                    h[i, j] += add
+            mark(tiles, tile, d0, d1, e0, e1)
+            to_trench = poured
+            changed = True
+        else:  # off the grid: lost
+            to_lost = poured
     if bucket < 1e-12:
         bucket = 0.0
     if cut > 0.0:
@@ -334,44 +313,9 @@ def soil_step(h, xs, ys, tiles, tile, passes, g, p0, p1, lat, cut_ok, room, buck
 
 
 # ------------------------------------------------------------------ numpy's sums, compiled
-#: Longest run :func:`pairwise_sum` adds (numpy's pairwise block; longer runs it would
-#: split recursively, which costs compile time: callers fall back to numpy).
+#: Longest run of numpy's pairwise sum done in one block (longer runs it splits
+#: recursively, which :func:`profile_bins` does not: wider bins are left to numpy).
 PAIRWISE_BLOCK = 128
-
-
-@njit(cache=True)
-def pairwise_sum(a, lo, n):  # pragma: no cover
-    """``a[lo:lo + n].sum()`` in numpy's order, for ``n <= PAIRWISE_BLOCK``.
-
-    numpy adds a contiguous float64 run pairwise: below 8 terms one by one from 0.0; up
-    to 128 in 8 running partial sums combined as ``((r0+r1)+(r2+r3))+((r4+r5)+(r6+r7))``
-    plus the tail (beyond that it splits the run in halves). Tested against numpy.
-    """
-    if n < 8:
-        res = 0.0
-        for i in range(n):
-            res += a[lo + i]
-        return res
-    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
-    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
-    i = 8
-    m = n - n % 8
-    while i < m:
-        k = lo + i
-        r0 += a[k]
-        r1 += a[k + 1]
-        r2 += a[k + 2]
-        r3 += a[k + 3]
-        r4 += a[k + 4]
-        r5 += a[k + 5]
-        r6 += a[k + 6]
-        r7 += a[k + 7]
-        i += 8
-    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-    while i < n:
-        res += a[lo + i]
-        i += 1
-    return res
 
 
 @njit(cache=True)
@@ -394,7 +338,35 @@ def profile_bins(h, r0, r1, starts, widths, strip, out):  # pragma: no cover
     for b in range(nb):
         s0 = starts[b]
         e = starts[b + 1] if b + 1 < nb else nx
-        if e - s0 <= 1:
+        n = e - s0 - 1
+        if n <= 0:
             out[b] = strip[s0] / widths[b]
+            continue
+        # numpy's pairwise sum of strip[s0 + 1:e]: below 8 terms one by one from 0.0; up
+        # to PAIRWISE_BLOCK in 8 running partial sums, combined as
+        # ((r0+r1)+(r2+r3))+((r4+r5)+(r6+r7)), plus the tail
+        lo = s0 + 1
+        i = 0
+        if n < 8:
+            res = 0.0
         else:
-            out[b] = (strip[s0] + pairwise_sum(strip, s0 + 1, e - s0 - 1)) / widths[b]
+            r0, r1_, r2, r3 = strip[lo], strip[lo + 1], strip[lo + 2], strip[lo + 3]
+            r4, r5, r6, r7 = strip[lo + 4], strip[lo + 5], strip[lo + 6], strip[lo + 7]
+            i = 8
+            m = n - n % 8
+            while i < m:
+                q = lo + i
+                r0 += strip[q]
+                r1_ += strip[q + 1]
+                r2 += strip[q + 2]
+                r3 += strip[q + 3]
+                r4 += strip[q + 4]
+                r5 += strip[q + 5]
+                r6 += strip[q + 6]
+                r7 += strip[q + 7]
+                i += 8
+            res = ((r0 + r1_) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+        while i < n:
+            res += strip[lo + i]
+            i += 1
+        out[b] = (strip[s0] + res) / widths[b]
