@@ -67,7 +67,11 @@ def make_trench_load_env(
     ``10 * kg delivered to the truck + 1 * change of bucket content (kg; potential-based
     shaping) - 10 * kg lost outside both containers - 0.2 * stalled-axis seconds``; each
     term is in ``info`` as ``reward_delivery``, ``reward_fill``, ``reward_loss``,
-    ``reward_stall``.
+    ``reward_stall``. With ``task={"reward": "dense"}`` (for learning): ``10 * kg
+    delivered + 2 * change of bucket content + metres of progress toward the dig point
+    (bucket empty) or the dump point (loaded), potential-based - 2 * kg lost - 0.02 *
+    stalled-axis seconds`` (adds ``reward_approach``), under which an idle machine scores
+    below one that digs (:mod:`.reward`).
 
     ## Starting State
     The ready pose above the trench with uniform noise of +-0.02 rad per joint from the

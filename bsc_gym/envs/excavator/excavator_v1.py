@@ -60,8 +60,9 @@ def make_trench_load_env_v1(
     loose volume / heaped capacity.
 
     ## Rewards
-    As v0 (``reward_delivery``, ``reward_fill``, ``reward_loss``, ``reward_stall``); a
-    stall now means commanded, nearly still and at >= 95 % of the relief pressure.
+    As v0 (``reward_delivery``, ``reward_fill``, ``reward_loss``, ``reward_stall``; and
+    ``task={"reward": "dense"}`` for learning); a stall now means commanded, nearly still
+    and at >= 95 % of the relief pressure.
 
     ## Starting State
     As v0 (ready pose with seeded noise, flat undisturbed trench or ``options["soil"]``
