@@ -346,3 +346,47 @@ def test_no_command_for_watchdog_s_and_the_script_stops_the_arm(rig):
     finally:
         env.close()
     assert_safe(emu)
+
+
+# ------------------------------------------------------------------ command line, extras
+
+
+@pytest.mark.parametrize("protocol", ["rtde", "egm"])
+def test_emulate_help_bad_values_and_a_busy_port(protocol, capsys):
+    from bsc_gym.cli import main
+
+    def status(argv):
+        try:
+            return main(argv)
+        except SystemExit as exc:  # argparse's usage errors
+            return exc.code
+
+    assert status(["emulate", protocol, "--help"]) == 0
+    out = capsys.readouterr().out
+    for flag in ("--task", "--time-scale", "--watchdog-s", "--drop-rate", "--latency-s",
+                 "--nan-after-s", "--disconnect-after-s", "--freeze-after-s", "--log"):
+        assert flag in out
+    assert status(["emulate", protocol, "--drop-rate", "1.5"]) == 2
+    assert "drop_rate" in capsys.readouterr().err
+    assert status(["emulate", protocol, "--task", "crane"]) == 2
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        proc = subprocess.run([sys.executable, "-m", "bsc_gym.cli", "emulate", protocol,
+                               "--port", str(busy.getsockname()[1])], capture_output=True,
+                              text=True, timeout=60)
+    assert proc.returncode == 1 and "cannot listen" in proc.stderr
+    assert proc.stdout == ""  # never claims to be listening
+
+
+def test_without_protobuf_the_egm_id_names_its_extra():
+    code = ("import sys; sys.modules['google.protobuf'] = None\n"
+            "import gymnasium as gym, bsc_gym\n"
+            "from bsc_gym.errors import MissingExtraError\n"
+            "try:\n"
+            "    gym.make('bsc/ABBTrophyInspection-EGM-v0', rig_port=1)\n"
+            "except MissingExtraError as exc:\n"
+            "    print(exc)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60).stdout
+    assert 'pip install "bsc_gym[abb]"' in out and "google.protobuf" in out
