@@ -10,7 +10,7 @@ import pytest
 from bsc_gym.cli import main
 
 
-def test_train_expert_tiny_budget_writes_its_artefacts_and_resumes(tmp_path, capsys):
+def test_train_expert_tiny_budget_writes_its_artefacts(tmp_path, capsys):
     out = tmp_path / "quad"
     args = ["train", "expert", "--task", "quadrotor", "--envs", "1", "--out", str(out)]
     assert main([*args, "--steps", "512"]) == 0

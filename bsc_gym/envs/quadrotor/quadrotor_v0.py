@@ -42,7 +42,8 @@ def make_acrobatics_env(render_mode: str | None = None, width: int = 480, height
     on a crash`` (terms ``reward_progress``, ``reward_waypoint``, ``reward_flip``,
     ``reward_crash`` in ``info``). With ``task={"reward": "dense"}`` (for learning):
     ``2 * metres of progress - 0.5 * distance to the next waypoint per second + 2 per
-    waypoint + 2 per flip - 10 on a crash`` (adds ``reward_distance``), under which
+    waypoint + 2 per waypoint reached with the pitch turns the diamond asks for there - 10
+    on a crash`` (adds ``reward_distance``; flips in place earn nothing), under which
     hovering in place scores below flying the diamond (:mod:`.reward`).
 
     ## Starting State

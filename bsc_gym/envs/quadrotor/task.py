@@ -145,6 +145,7 @@ class DiamondTask:
         self._closest = math.inf
         self._lap_start = 0.0
         self._turns = self._turns_of(pitch)
+        self._turns0 = self._turns
         self._dist = self._distance(np.array([0.0, 0.6]))
         self.crashed = False
         self._speed = 0.0
@@ -231,8 +232,11 @@ class DiamondTask:
             events.append("crash")
             met.crashes += 1
             self.crashed = True
+        arrived = self.next if reached else None  # after a lap: 0, wp1
         terms = reward_terms(cfg, progress_m=progress, distance_m=dist, dt=self._dt,
-                             reached=reached, flipped=flipped, crashed="crash" in events)
+                             reached=reached, flipped=flipped, crashed="crash" in events,
+                             arrival_turns_ok=arrived is not None and
+                             turns - self._turns0 == round(WAYPOINTS[arrived][3] / (2 * math.pi)))
         return Step(float(sum(terms.values())), terms, events, self.done)
 
     @property
