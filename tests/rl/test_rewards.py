@@ -57,3 +57,34 @@ def test_default_reward_unchanged_by_the_selector():
 def test_unknown_reward_is_a_clear_error():
     with pytest.raises(ConfigError, match="reward: expected one of"):
         gym.make("bsc/QuadrotorAcrobatics-v0", task={"reward": "sparse"})
+
+
+class _Still:
+    """Holds the ISNA device at rest (7 axes)."""
+
+    operator_id = "still"
+
+    def reset(self, *, seed, plan):
+        pass
+
+    def act(self, observation, info):
+        return np.zeros(7)
+
+    def traits(self):
+        return {}
+
+
+def test_ur5_surface_skilled_isna_run_scores_above_idle_under_dense_reward():
+    from bsc_gym.human_models.surface_operator import make_surface_operator
+    from bsc_gym.wrappers import HybridForceMotion
+
+    returns = []
+    for op in ("skilled", None):
+        env = HybridForceMotion(gym.make("bsc/UR5SurfaceTracking-v0", task={"reward": "dense"},
+                                         max_episode_steps=1200))
+        operator = _Still() if op is None else make_surface_operator(
+            op, interface="isna", dt=float(env.unwrapped.dt))
+        run = run_operator(env, operator, cycles=1, seed=5001)
+        returns.append(float(np.sum(run.rewards)))
+        env.close()
+    assert returns[0] > returns[1] + 1.0

@@ -17,6 +17,7 @@ import numpy as np
 
 from ...validation import FloatArray, check_real, clip
 from ..core import KINEMATICS, SCENE, DofSet, Plan, State, Step, World, option_count
+from .reward import SurfaceReward, check_reward
 from .surface import CylinderPatch, tool_pose
 
 OBS_DIM = 21
@@ -38,6 +39,8 @@ class SurfaceTaskConfig:
         band_n: the tolerance band ``F_d +- band`` (the dissertation reports +-1 N).
         draw_threshold_n: the marker draws above this force.
         reach_m: a corner counts as reached within this distance.
+        reward: ``"default"`` or ``"dense"`` (for learning; see
+            :mod:`bsc_gym.envs.ur5_surface.reward`).
     """
 
     corners_m: tuple[tuple[float, float], ...] = ((-0.06, -0.06), (0.06, -0.06), (0.06, 0.06))
@@ -46,8 +49,10 @@ class SurfaceTaskConfig:
     band_n: float = 1.0
     draw_threshold_n: float = 1.0
     reach_m: float = 0.01
+    reward: str = "default"
 
     def __post_init__(self) -> None:
+        check_reward(self.reward)
         if len(self.corners_m) != 3:
             raise ValueError(f"corners_m: expected start, corner and end, got {self.corners_m}")
         check_real("region_half_width_m", self.region_half_width_m, low=0.0, low_open=True)
@@ -196,6 +201,7 @@ class SurfaceTask:
         self.touched = False
         self.corner_reached = False
         self.done = False
+        self._reward = SurfaceReward(self.config)
         self._outside = False
         self._drawing = False
         self._t0 = t0
@@ -230,7 +236,7 @@ class SurfaceTask:
         met.clipped_actions += clipped
         events: list[str] = []
         force = float(state.sensors["force"][2])
-        u, s, _ = self._coords(state)
+        u, s, _h = self._coords(state)
         uv = np.array([u, s])
         drawing = bool(state.sensors["in_contact"]) and force > cfg.draw_threshold_n
         if drawing and not self.touched:
@@ -242,6 +248,7 @@ class SurfaceTask:
         self._drawing = drawing
         progress = 0.0
         band = 0.0
+        err: float | None = None
         if self.touched and not self.done:
             met.steps_after_touch += 1
             err = force - cfg.force_n
@@ -274,8 +281,9 @@ class SurfaceTask:
                 self.done = True
                 met.completion_time_s = state.t - self._t0
                 events += ["path_complete", "cycle_complete"]
-        terms = {"reward_progress": 10.0 * progress, "reward_force_band": 0.01 * band,
-                 "reward_outside": -0.01 if self._outside and drawing else 0.0}
+        terms = self._reward.terms(progress_m=progress, band=band,
+                                   outside=self._outside and drawing, height_m=float(_h),
+                                   touched=self.touched, force_error_n=err, dt=dt)
         return Step(float(sum(terms.values())), terms, events, self.done)
 
     def plan(self) -> SurfacePlan:

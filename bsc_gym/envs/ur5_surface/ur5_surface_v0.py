@@ -37,7 +37,11 @@ def make_surface_tracking_env(render_mode: str | None = None, width: int = 480,
     ## Rewards
     ``10 per metre of L drawn inside the band + 0.01 per step within F_d +- 1 N - 0.01
     per step drawing outside the band`` (terms ``reward_progress``,
-    ``reward_force_band``, ``reward_outside``).
+    ``reward_force_band``, ``reward_outside``). With ``task={"reward": "dense"}`` (for
+    learning): ``10 per metre of L + 10 per metre toward the surface before the first
+    contact (potential-based) - 0.1 (F - F_d)^2 / (1 N)^2 per second (capped at 25) after
+    it - 0.5 per second drawing outside the band`` (terms ``reward_progress``,
+    ``reward_approach``, ``reward_force``, ``reward_outside``; :mod:`.reward`).
 
     ## Starting State
     The tip 1.5 cm above the L's start, normal to the surface. ``reset(options=...)``
