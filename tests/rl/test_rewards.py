@@ -88,3 +88,30 @@ def test_ur5_surface_skilled_isna_run_scores_above_idle_under_dense_reward():
         returns.append(float(np.sum(run.rewards)))
         env.close()
     assert returns[0] > returns[1] + 1.0
+
+
+def test_abb_skilled_game_controller_run_scores_above_idle_under_dense_reward():
+    from bsc_gym.human_models.camera_operator import make_camera_operator
+    from bsc_gym.wrappers import GameControllerInterface
+
+    returns = []
+    for op in ("skilled", None):
+        env = GameControllerInterface(gym.make("bsc/ABBTrophyInspection-v0",
+                                               task={"reward": "dense"}, max_episode_steps=1300))
+        operator = _Stick(env.action_space.shape[0]) if op is None else make_camera_operator(
+            op, dt=float(env.unwrapped.dt))
+        run = run_operator(env, operator, cycles=1, seed=5001,
+                           options={"objects": ("ball", "cube", "can")})
+        returns.append(float(np.sum(run.rewards)))
+        env.close()
+    assert returns[0] > returns[1] + 5.0
+
+
+class _Stick(_Still):
+    """A game controller left at rest (``m`` axes)."""
+
+    def __init__(self, m):
+        self.m = m
+
+    def act(self, observation, info):
+        return np.zeros(self.m)

@@ -38,7 +38,10 @@ def make_inspection_env(render_mode: str | None = None, width: int = 480, height
 
     ## Rewards
     ``+1`` when first centred, ``+1`` at the path's end, ``+10`` for lifting the target
-    (``-5`` for lifting another object), ``-0.001`` per step.
+    (``-5`` for lifting another object), ``-0.001`` per step. With
+    ``task={"reward": "dense"}`` (for learning) also the decrease of the target's image
+    distance while centring and 10 per metre toward the path's end while inspecting
+    (potential-based; terms ``reward_centring``, ``reward_path``; :mod:`.reward`).
 
     ## Episode End
     Terminates when an object is grasped and lifted 3 cm; truncated by the registry's

@@ -18,6 +18,7 @@ import numpy as np
 from ...validation import FloatArray, check_real, clip
 from ..core import RENDER, SCENE, Plan, State, Step, World, option_count
 from .detection import as_slots
+from .reward import InspectionReward, check_reward
 from .world_mujoco import IMAGE_WH, OBJECTS, REST_Z, TABLE_TOP, check_objects
 
 NAMES = tuple(o.name for o in OBJECTS)
@@ -38,14 +39,18 @@ class InspectionConfig:
             the start X_b (right), then along the start Y_b (up).
         reach_m: the path's end counts as reached within this distance.
         lift_m: a grasped object counts as lifted this far above its rest height.
+        reward: ``"default"`` or ``"dense"`` (for learning; see
+            :mod:`bsc_gym.envs.abb_inspection.reward`).
     """
 
     centred_tol: float = 0.1
     path_m: tuple[float, float] = (0.15, 0.12)
     reach_m: float = 0.03
     lift_m: float = 0.03
+    reward: str = "default"
 
     def __post_init__(self) -> None:
+        check_reward(self.reward)
         check_real("centred_tol", self.centred_tol, low=0.0, low_open=True, high=1.0)
         check_real("reach_m", self.reach_m, low=0.0, low_open=True)
         check_real("lift_m", self.lift_m, low=0.0, low_open=True)
@@ -129,6 +134,7 @@ class InspectionTask:
         self._segments_of: FloatArray | None = None
         self._t0 = t0
         self.phase = "centre"  # centre -> inspect -> grasp
+        self._reward = InspectionReward(self.config)
         self._sq, self._n = 0.0, 0
         self._path_sum, self._path_n = 0.0, 0
         self._grasped: str | None = None
@@ -193,6 +199,8 @@ class InspectionTask:
                 done = True
                 events.append("cycle_complete")
                 terms["reward_lift"] = 10.0 if self._lifted == self.target else -5.0
+        terms = self._reward.terms(terms, phase=self.phase, image_error=err, tip=s["tip"],
+                                   path_end=self.path[-1])
         return Step(float(sum(terms.values())), terms, events, done)
 
     def _state_vector(self, state: State) -> np.ndarray:
