@@ -364,26 +364,9 @@ class ABBEgmWorld(HardwareWorld):
                      sensors=sensors)
 
     def _scene(self, t: float) -> dict[str, Any]:
-        """The rig channel's scene of episode time ``t`` (waits up to ``read_timeout_s``).
-
-        Its lines are stamped with the episode time of the EGM clock, and a frame comes
-        before the scene line of its period, so a step sees the frame and the scene of
-        its own period: lock-step, as the simulation.
-        """
+        """The rig channel's scene (and frame) of this period (:meth:`RigChannel.scene_at`)."""
         assert self.rig is not None
-        deadline = time.monotonic() + self.config.read_timeout_s
-        while True:
-            got = self.rig.scene
-            if got is not None and got[0] >= t - 1e-6:
-                return got[1]
-            if self.rig.lost is not None:
-                raise BackendError(f"{self.name}: {self.rig.lost}")
-            if time.monotonic() > deadline:
-                seen = None if got is None else got[0]
-                raise BackendError(f"{self.name}: no scene for t = {t:.3f} s from the rig "
-                                   f"channel within {self.config.read_timeout_s:g} s (newest: "
-                                   f"{seen})")
-            time.sleep(0.0005)
+        return self.rig.scene_at(t, self.config.read_timeout_s)
 
     def _detect(self, present: Any) -> dict[str, tuple[float, float, float]]:
         from ..envs.abb_inspection.detection import segment

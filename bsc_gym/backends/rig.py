@@ -130,6 +130,29 @@ class RigChannel:
             raise BackendError(f"{self.where}: {op!r} refused: {answer.get('error')!r}")
         return answer
 
+    def scene_at(self, t: float, timeout_s: float) -> dict[str, Any]:
+        """The scene pushed for episode time ``t`` or later (waits up to ``timeout_s``).
+
+        The rig stamps its scene lines with the episode time of the robot's clock and
+        pushes a period's frame before its scene line, so a step that waits for its own
+        period's scene also has that period's frame: lock-step, as in the simulation.
+        """
+        deadline = time.monotonic() + timeout_s
+        with self._cond:
+            while True:
+                got = self.scene
+                if got is not None and got[0] >= t - 1e-6:
+                    return got[1]
+                if self.lost is not None:
+                    raise BackendError(f"{self.where}: {self.lost}")
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    seen = None if got is None else round(got[0], 6)
+                    raise BackendError(f"{self.where}: no scene for t = {t:.3f} s within "
+                                       f"{timeout_s:g} s (newest: t = {seen}): is its "
+                                       "supervisor running and stamping with the episode time?")
+                self._cond.wait(left)
+
     def send(self, msg: dict[str, Any]) -> None:
         """Send one line without waiting (a lost link is reported by the reader)."""
         try:

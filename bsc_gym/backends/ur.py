@@ -378,14 +378,11 @@ class _URRtdeWorld(HardwareWorld):
                                "R": R.copy(), "tcp_pose": tcp})
         return state, force
 
-    def _scene_value(self, key: str, frame: Frame) -> Any:
-        if self.rig is None or self.rig.scene is None:
-            raise BackendError(f"{self.name}: no scene from the rig channel yet ({key})")
-        _t, scene, wall = self.rig.scene
-        if frame.wall - wall > 0.5:
-            raise BackendError(f"{self.name}: the rig channel's scene is {frame.wall - wall:.2f}"
-                               " s old: is its supervisor still running?")
-        return scene[key]
+    def _scene_value(self, key: str, state: State) -> Any:
+        """``key`` of the rig channel's scene of this period (waits for it, lock-step)."""
+        if self.rig is None:
+            raise BackendError(f"{self.name}: no rig channel for the scene ({key})")
+        return self.rig.scene_at(state.t, self.config.read_timeout_s)[key]
 
 
 ARM_SENSORS = {
@@ -490,8 +487,8 @@ class UR5HandlingRtdeWorld(_URRtdeWorld):
         where = f"{self.name} rig channel"
         state.sensors["gripping"] = bool(frame.values["din"] >> self.config.gripper_input & 1)
         state.sensors["block_pos"] = finite_or_raise("block_pos", where,
-                                                     self._scene_value("block_pos", frame), (3,))
+                                                     self._scene_value("block_pos", state), (3,))
         state.sensors["block_yaw"] = float(finite_or_raise(
-            "block_yaw", where, self._scene_value("block_yaw", frame), ()))
+            "block_yaw", where, self._scene_value("block_yaw", state), ()))
         return state
 
