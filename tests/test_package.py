@@ -39,7 +39,7 @@ def test_shared_control_is_numpy_only():
     for path in SHARED.rglob("*.py"):
         third_party = _module_level_imports(path) - {"numpy", "__future__", "math", "json",
                                                      "dataclasses", "typing", "os", "pathlib",
-                                                     "collections"}
+                                                     "collections", "functools"}
         if third_party:
             offenders[str(path.relative_to(PKG))] = third_party
     assert offenders == {}

@@ -133,14 +133,14 @@ def bnpc_to(
     z = np.arange(n_pts)  # cluster slot of each point; slots 0..k-1 are the live clusters
     counts = np.ones(n_pts)
     sums = x.copy()
-    from .bnpc_kernel import gibbs_sweeps  # numba: imported only by those who learn
+    from .bnpc_kernel import compiled  # numba: imported only by those who learn
 
     sample = mode == "sample"
     # One uniform per point and sweep, drawn up front in the order the sweeps use them.
     uniforms = rng.random(n_pts * int(iterations)) if sample else np.empty(0)
     per_sweep_k = np.empty(int(iterations), dtype=np.int64)
     per_sweep_changed = np.empty(int(iterations), dtype=np.int64)
-    k = int(gibbs_sweeps(x, log_new, z, counts, sums, n_pts, s2, predictive == "conjugate",
+    k = int(compiled()(x, log_new, z, counts, sums, n_pts, s2, predictive == "conjugate",
                          sample, uniforms, int(iterations), per_sweep_k, per_sweep_changed))
     n_clusters = [int(v) for v in per_sweep_k]
     n_changed = [int(v) for v in per_sweep_changed]

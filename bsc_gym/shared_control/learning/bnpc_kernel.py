@@ -11,17 +11,28 @@ points x 50 sweeps against a few ms of arithmetic (``benchmarks/algorithms_speed
 The uniform draws of the sampler are drawn up front by the caller (one per point and
 sweep, in the order the sweeps consume them: the generator's stream and its final state
 are those of drawing them one at a time).
+
+numba is imported on first use (:func:`compiled`), not with this module: the algorithm
+core stays importable with numpy alone, and :func:`gibbs_sweeps` is plain Python too.
 """
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 
 import numpy as np
-from numba import njit
 
 
-@njit(cache=True)
+@functools.cache
+def compiled() -> Callable[..., int]:
+    """:func:`gibbs_sweeps` compiled by numba (cached on disk), built once per process."""
+    from numba import njit
+
+    return njit(cache=True)(gibbs_sweeps)
+
+
 def gibbs_sweeps(x: np.ndarray, log_new: np.ndarray, z: np.ndarray, counts: np.ndarray,
                  sums: np.ndarray, k: int, s2: float, conjugate: bool, sample: bool,
                  uniforms: np.ndarray, iterations: int, n_clusters: np.ndarray,
