@@ -115,17 +115,25 @@ def test_a_vision_shared_control_grasp_on_the_egm_id(rig):
     from bsc_gym.shared_control.manipulation import GamepadScales
     from bsc_gym.wrappers import VisionSharedControl
 
-    emu = rig()
     scales = GamepadScales(**task_bundle("abb_inspection").gamepad_scales)
-    env = VisionSharedControl(make(emu), scales=scales)
-    assisted = []
-    try:
-        op = make_camera_operator("skilled", dt=env.unwrapped.dt)
-        run_operator(env, op, cycles=1, seed=10_802, options=OBJECTS,
-                     on_step=lambda o, a, info: assisted.append(bool(info["assisting"])))
-        m = env.unwrapped.task.metrics()
-    finally:
-        env.close()
+    assisted: list[bool] = []
+
+    def skilled_run(env):
+        try:
+            op = make_camera_operator("skilled", dt=env.unwrapped.dt)
+            run_operator(env, op, cycles=1, seed=10_802, options=OBJECTS,
+                         on_step=lambda o, a, info: assisted.append(bool(info["assisting"])))
+            return env.unwrapped.task.metrics()
+        finally:
+            env.close()
+
+    sim = skilled_run(VisionSharedControl(gym.make("bsc/ABBTrophyInspection-v0"),
+                                          scales=scales))
+    assisted.clear()
+    emu = rig()
+    m = skilled_run(VisionSharedControl(make(emu), scales=scales))
+    print(f"time to grasp: EGM id {m['time_to_grasp_s']:.2f} s, sim id "
+          f"{sim['time_to_grasp_s']:.2f} s")  # pytest -s shows the docs' figure
     assert m["grasp_success"] == 1 and m["correct_target"] == 1, m
     assert m["centring_error_rms"] < 0.1, m
     assert any(assisted), "Algorithm 6 never engaged"

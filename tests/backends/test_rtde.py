@@ -179,16 +179,23 @@ def test_a_skilled_isna_run_holds_10_n_against_the_emulator(rig):
     from bsc_gym.human_models.surface_operator import make_surface_operator
     from bsc_gym.wrappers import HybridForceMotion
 
+    def skilled_run(env):
+        try:
+            op = make_surface_operator("skilled", interface="isna", dt=env.unwrapped.dt)
+            run_operator(env, op, cycles=1, seed=10_700)
+            return env.unwrapped.task.metrics()
+        finally:
+            env.close()
+
+    sim = skilled_run(HybridForceMotion(gym.make("bsc/UR5SurfaceTracking-v0")))
     emu = rig(SURFACE)
-    env = HybridForceMotion(make(emu, SURFACE))
-    try:
-        op = make_surface_operator("skilled", interface="isna", dt=env.unwrapped.dt)
-        run_operator(env, op, cycles=1, seed=10_700)
-        m = env.unwrapped.task.metrics()
-    finally:
-        env.close()
+    m = skilled_run(HybridForceMotion(make(emu, SURFACE)))
+    print(f"within 10 +- 1 N: RTDE id {100 * m['within_band_fraction']:.1f} %, sim id "
+          f"{100 * sim['within_band_fraction']:.1f} %; force RMS error {m['force_rms_error_n']:.3f}"
+          f" N vs {sim['force_rms_error_n']:.3f} N")  # pytest -s shows the README's figure
     assert m["completion_time_s"] is not None, m
     assert m["within_band_fraction"] >= 0.8, m
+    assert abs(m["within_band_fraction"] - sim["within_band_fraction"]) <= 0.05, (m, sim)
     assert m["force_rms_error_n"] <= 1.2, m
     assert m["lost_contacts"] == 0, m
     assert_safe(emu)
