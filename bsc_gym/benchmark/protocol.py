@@ -26,7 +26,10 @@ from ..wrappers import BlendedSharedControl
 
 #: Assistance conditions: how the operator's input reaches the env (``isna`` and
 #: ``gamepad``: the manipulator interfaces of §7.2, for the UR5 tasks).
-CONDITIONS = ("manual", "bsc", "bsc_sa", "bsc_noca", "isna", "gamepad", "vision")
+CONDITIONS = ("manual", "bsc", "bsc_sa", "bsc_noca", "isna", "gamepad", "vision",
+              "copilot-residual", "copilot-reddy")
+#: Learned copilots (:mod:`bsc_gym.rl.copilot`): ``model_path`` is the policy file.
+COPILOT_CONDITIONS = ("copilot-residual", "copilot-reddy")
 INTERFACE_CONDITIONS = ("isna", "gamepad", "vision")
 LB_PER_KG = 2.2046226218
 
@@ -46,7 +49,8 @@ class RunSpec:
         env_id: the env.
         task: the env's task-config fields (the excavator's ``TaskConfig``, the
             quadrotor's ``QuadTaskConfig``), as ``(name, value)`` pairs.
-        model_path: the learned subgoal model (JSON) for assisted conditions.
+        model_path: the learned subgoal model (JSON) for assisted conditions; for the
+            copilot conditions the copilot's policy file (SB3 zip).
         controller: ``BSCConfig`` overrides, as ``(name, value)`` pairs.
         max_episode_steps: overrides the registry's limit.
         record_transitions: keep the learned transition matrices in ``extras_json``.
@@ -127,6 +131,10 @@ def make_env(spec: RunSpec) -> gym.Env:
             return VisionSharedControl(env, scales=scales)
         return GameControllerInterface(env, scales=scales)
     assert spec.model_path is not None
+    if spec.condition in COPILOT_CONDITIONS:
+        from ..rl.copilot import CopilotAssist
+
+        return CopilotAssist(env, spec.model_path, spec.condition.removeprefix("copilot-"))
     model = SubgoalModel.load_json(spec.model_path)
     return BlendedSharedControl(env, model, config=spec.controller_config())
 

@@ -28,10 +28,17 @@ def test_train_bad_task_is_a_usage_error(tmp_path):
 
 @pytest.mark.slow
 def test_bench_copilot_vs_bsc_smoke(tmp_path):
-    """One operator per group, one lap: every condition runs and the report is written."""
-    assert main(["bench", "copilot-vs-bsc", "--operators", "1", "--cycles", "1", "--out",
-                 str(tmp_path / "b"), "--backend", "sequential"]) == 0
+    """One operator per group, one lap: every condition runs as a stored run; resumes."""
+    args = ["bench", "copilot-vs-bsc", "--operators", "1", "--cycles", "1", "--out",
+            str(tmp_path / "b"), "--backend", "sequential", "--quiet"]
+    assert main(args) == 0
     per_op = pd.read_csv(tmp_path / "b" / "per_operator.csv")
     assert set(per_op["condition"]) == {"manual", "bsc", "copilot-residual", "copilot-reddy"}
     assert per_op.groupby("condition").size().eq(4).all()
     assert "Where a copilot beats BSC" in (tmp_path / "b" / "report.md").read_text()
+    runs = sorted((tmp_path / "b" / "runs").glob("*.parquet"))
+    assert len(runs) == 4 * 4  # 4 groups x 4 conditions, one file each
+    mtimes = [r.stat().st_mtime for r in runs]
+    assert main(args) == 0  # resumes: nothing flies again
+    assert [r.stat().st_mtime for r in runs] == mtimes
+    assert pd.read_csv(tmp_path / "b" / "per_operator.csv").equals(per_op)

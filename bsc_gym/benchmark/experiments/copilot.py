@@ -17,29 +17,24 @@ surrogate novices of population seed
 
 Every condition of one operator flies from the same env seed (paired). Paired statistics
 (manual -> each assistance, and BSC -> each copilot) per group, as the other reports.
-Runs are executed in-process (not through the result store) and written to
-``per_operator.csv``.
+Every flight is a stored run (``runs/``: resumable, verified; a copilot run's id hashes
+the policy file), summarised in ``per_operator.csv``.
 """
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
-import gymnasium as gym
-import numpy as np
 import pandas as pd
 
-from ...human_models.recording import run_operator
 from ...human_models.spec import OperatorSpec
-from ...shared_control import BSCConfig, SubgoalModel
-from ...wrappers import BlendedSharedControl
+from ..protocol import COPILOT_CONDITIONS, RunSpec
 from ..report import fmt, stats_lines, write_report
-from ..runs import Options, defaults
-from .quadrotor import ENV_ID, WHOLE_TURNS, handheld_model
+from ..runs import Options, defaults, run_specs
+from .quadrotor import ENV_ID, WHOLE_TURNS, handheld_model, per_operator
 
 TASK = "quadrotor"
-CONDITIONS = ("manual", "bsc", "copilot-residual", "copilot-reddy")
+CONDITIONS = ("manual", "bsc", *COPILOT_CONDITIONS)
 #: Operator groups: (name, spec of member i given the evaluation population seed).
 GROUPS: tuple[tuple[str, Any], ...] = (
     ("scripted novices", lambda seed, i: OperatorSpec(population_seed=seed, index=i,
@@ -57,51 +52,52 @@ METRICS = (("laps", "laps flown"), ("crashed", "crashed (0/1)"),
 STEPS_PER_LAP = 4000
 
 
-def _env(condition: str, model: SubgoalModel, cycles: int) -> gym.Env:
-    env = gym.make(ENV_ID, max_episode_steps=STEPS_PER_LAP * cycles)
-    if condition == "manual":
-        return env
-    if condition == "bsc":
-        return BlendedSharedControl(env, model, config=BSCConfig(whole_turns=WHOLE_TURNS))
-    from ...rl.copilot import CopilotAssist
+def flight_specs(opts: Options, model_path: Any) -> list[RunSpec]:
+    """Every held-out operator of every group under every condition, paired by env seed.
+
+    ``stage`` names the group and the member (``"surrogate laggy|03"``): a preset group's
+    members are one operator flown from different env seeds.
+    """
     from ...rl.pretrained import copilot_path
 
-    kind = condition.removeprefix("copilot-")
-    return CopilotAssist(env, copilot_path(TASK, kind), kind)
+    paths = {"manual": None, "bsc": str(model_path),
+             **{c: str(copilot_path(TASK, c.removeprefix("copilot-")))
+                for c in CONDITIONS[2:]}}
+    specs = []
+    for g, (group, make_spec) in enumerate(GROUPS):
+        for i in range(opts.n_operators):
+            for cond in CONDITIONS:
+                specs.append(RunSpec(
+                    experiment="copilot-vs-bsc", condition=cond, stage=f"{group}|{i:02d}",
+                    operator=make_spec(opts.population_seed, i),
+                    seed=opts.seed_base + 7000 + 100 * g + i, cycles=opts.n_cycles,
+                    env_id=ENV_ID, model_path=paths[cond],
+                    controller=(("whole_turns", WHOLE_TURNS),),
+                    max_episode_steps=STEPS_PER_LAP * opts.n_cycles))
+    return specs
 
 
-def fly(group: str, spec: OperatorSpec, index: int, condition: str, seed: int,
-        model: SubgoalModel, cycles: int) -> dict[str, Any]:
-    """One paired run: the operator of ``spec`` under ``condition`` from env ``seed``."""
-    env = _env(condition, model, cycles)
-    dt = float(env.unwrapped.dt)  # type: ignore[attr-defined]
-    op = spec.build(dt)
-    run = run_operator(env, op, cycles=cycles, seed=seed)
-    env.close()
-    m = run.metrics
-    errors = m["waypoint_errors_m"]
-    return {"group": group, "operator_id": f"{group.split()[1]}-{index:02d}",
-            "member": op.operator_id, "condition": condition, "seed": seed,
-            "laps": int(m["laps_completed"]),
-            "lap_time_s": float(np.mean(m["lap_times_s"])) if m["lap_times_s"] else math.nan,
-            "waypoint_error_m": float(np.mean(errors)) if errors else math.nan,
-            "crashed": float(m["crashes"] > 0), "flips": int(m["flips_completed"]),
-            "episode_time_s": run.steps * dt}
+def flights(rows: pd.DataFrame) -> pd.DataFrame:
+    """One row per flight: group, operator (group member), condition and its metrics."""
+    rows = rows.assign(member=rows["operator_id"], operator_id=rows["stage"])
+    per = per_operator(rows)
+    first = rows.drop_duplicates(["condition", "operator_id"])[
+        ["condition", "operator_id", "member", "seed"]]
+    per = per.merge(first, on=["condition", "operator_id"])
+    per["group"] = per["operator_id"].str.split("|").str[0]
+    per["crashed"] = per["crashed"].astype(float)
+    order = {c: k for k, c in enumerate(CONDITIONS)}
+    groups = {g: k for k, (g, _) in enumerate(GROUPS)}
+    return per.sort_values(["group", "operator_id", "condition"],
+                           key=lambda c: c.map(groups) if c.name == "group" else
+                           c.map(order) if c.name == "condition" else c).reset_index(drop=True)
 
 
 def copilot_vs_bsc(opts: Options) -> Any:
     """Manual vs BSC vs learned copilots on the quadrotor, on held-out operators."""
     opts = defaults(opts, 8, 1)
     _, model_path = handheld_model(opts)
-    model = SubgoalModel.load_json(model_path)
-    rows = []
-    for g, (group, make_spec) in enumerate(GROUPS):
-        for i in range(opts.n_operators):
-            seed = opts.seed_base + 7000 + 100 * g + i
-            spec = make_spec(opts.population_seed, i)
-            for cond in CONDITIONS:
-                rows.append(fly(group, spec, i, cond, seed, model, opts.n_cycles))
-    per_op = pd.DataFrame(rows)
+    per_op = flights(run_specs(opts, flight_specs(opts, model_path)))
     per_op.to_csv(opts.out / "per_operator.csv", index=False)
     means = per_op.groupby(["group", "condition"], sort=False)[
         ["laps", "crashed", "waypoint_error_m", "lap_time_s"]].mean().reset_index()
