@@ -25,13 +25,15 @@ import argparse
 import asyncio
 import json
 import socket
+import sys
 import time
-from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any, TextIO
+from collections.abc import Callable, Coroutine, Sequence
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, TextIO
 
 import numpy as np
 
+from ...errors import ConfigError
 from ...validation import check_int, check_real
 
 HOST = "127.0.0.1"
@@ -120,12 +122,78 @@ def faults_from_args(args: argparse.Namespace) -> Faults:
                   freeze_after_s=args.freeze_after_s, seed=args.fault_seed)
 
 
-def check_emulator(port: int, time_scale: float, watchdog_s: float, seed: int) -> None:
-    """The checks of every emulator config."""
-    check_int("port", port, low=0, high=65535)
-    check_real("time_scale", time_scale, low=0.0, high=1000.0, low_open=True)
-    check_real("watchdog_s", watchdog_s, low=0.0, low_open=True)
-    check_int("seed", seed, low=0)
+@dataclass(frozen=True)
+class EmulatorRunConfig:
+    """What every emulator run takes; each protocol's config adds its own fields.
+
+    Attributes:
+        task: one of the subclass's :attr:`tasks`.
+        port: port on 127.0.0.1 (0: a free one); what it serves is the protocol's.
+        time_scale: robot seconds per wall second.
+        watchdog_s: the robot-side watchdog [s, robot time]: stop when no command came.
+        seed: reset seed of the world at start and for a reset request without one.
+        faults: what to inject.
+        log_path: JSON-lines event log, or ``None``.
+    """
+
+    tasks: ClassVar[tuple[str, ...]] = ()
+    task: str = ""
+    port: int = 0
+    time_scale: float = 1.0
+    watchdog_s: float = 0.5
+    seed: int = 0
+    faults: Faults = field(default_factory=Faults)
+    log_path: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.task not in self.tasks:
+            raise ConfigError(f"task: expected one of {list(self.tasks)}, got {self.task!r}")
+        check_int("port", self.port, low=0, high=65535)
+        check_real("time_scale", self.time_scale, low=0.0, high=1000.0, low_open=True)
+        check_real("watchdog_s", self.watchdog_s, low=0.0, low_open=True)
+        check_int("seed", self.seed, low=0)
+
+
+def common_config(args: argparse.Namespace) -> dict[str, Any]:
+    """The :class:`EmulatorRunConfig` fields of flags parsed with :func:`add_common_arguments`."""
+    return {"task": args.task, "port": args.port, "time_scale": args.time_scale,
+            "watchdog_s": args.watchdog_s, "seed": args.seed,
+            "faults": faults_from_args(args), "log_path": args.log}
+
+
+def serve(prog: str, make_config: Callable[[], EmulatorRunConfig],
+          start: Callable[[Any], Coroutine[Any, Any, Any]], extra: str | None = None) -> int:
+    """Run an emulator until SIGINT/SIGTERM; the exit status of ``bsc-gym emulate``.
+
+    2 for a bad flag value (or a missing optional client: ``extra`` names the extra to
+    install), 1 when the port cannot be bound, 0 after a clean stop.
+    """
+    try:
+        config = make_config()
+    except ValueError as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
+    try:
+        asyncio.run(start(config))
+    except ImportError as exc:
+        if extra is None:
+            raise
+        print(f"{prog}: error: {exc} (pip install \"bsc_gym[{extra}]\")", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"{prog}: error: cannot listen on {HOST}:{config.port} ({exc.strerror or exc})",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+def emulator_main(prog: str, doc: str, add_arguments: Callable[[argparse.ArgumentParser], None],
+                  run: Callable[[argparse.Namespace], int],
+                  argv: Sequence[str] | None = None) -> int:
+    """``python -m bsc_gym.backends.emulators.<protocol> [flags]``."""
+    parser = argparse.ArgumentParser(prog=prog, description=doc.split("\n\n")[0])
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
 
 
 def bind_pair(port: int, kinds: tuple[int, ...], attempts: int = 50) -> list[socket.socket]:

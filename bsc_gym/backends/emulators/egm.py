@@ -34,58 +34,48 @@ import math
 import socket
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass, field
-from typing import Any, TextIO
+from dataclasses import dataclass
+from typing import Any, ClassVar, TextIO
 
 import numpy as np
 
-from ...errors import ConfigError
 from ...validation import check_int, check_real
 from .. import egm
 from .common import (
     HOST,
-    Faults,
+    EmulatorRunConfig,
     RealTimeRig,
     add_common_arguments,
     bind_pair,
-    check_emulator,
+    common_config,
     delayed_sender,
-    faults_from_args,
+    emulator_main,
+    serve,
 )
 
 TASKS = ("inspection",)
 
 
 @dataclass(frozen=True)
-class EgmEmulatorConfig:
-    """An emulator run (see the module docstring).
+class EgmEmulatorConfig(EmulatorRunConfig):
+    """An emulator run (see the module docstring; fields of :class:`EmulatorRunConfig`).
+
+    ``task``: ``"inspection"``; ``port``: rig channel TCP and EGM UDP port (0: a free one);
+    ``watchdog_s``: the EGM communication timeout.
 
     Attributes:
-        task: ``"inspection"``.
-        port: rig channel TCP and EGM UDP port (0: a free one).
-        time_scale: robot seconds per wall second.
-        watchdog_s: the EGM communication timeout [s, robot time].
-        seed: reset seed at start and for a reset request without one.
         egm_hz: EGM messages per robot second.
         camera_every: a camera frame every this many control periods.
-        faults: what to inject.
-        log_path: JSON-lines event log, or ``None``.
     """
 
+    tasks: ClassVar[tuple[str, ...]] = TASKS
     task: str = "inspection"
     port: int = 6511
-    time_scale: float = 1.0
-    watchdog_s: float = 0.5
-    seed: int = 0
     egm_hz: float = 250.0
     camera_every: int = 2
-    faults: Faults = field(default_factory=Faults)
-    log_path: str | None = None
 
     def __post_init__(self) -> None:
-        if self.task not in TASKS:
-            raise ConfigError(f"task: expected one of {list(TASKS)}, got {self.task!r}")
-        check_emulator(self.port, self.time_scale, self.watchdog_s, self.seed)
+        super().__post_init__()
         check_real("egm_hz", self.egm_hz, low=10.0, high=1000.0)
         check_int("camera_every", self.camera_every, low=1, high=100)
 
@@ -358,38 +348,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def config_from_args(args: argparse.Namespace) -> EgmEmulatorConfig:
     """The :class:`EgmEmulatorConfig` of parsed flags (ConfigError for a bad value)."""
-    return EgmEmulatorConfig(task=args.task, port=args.port, time_scale=args.time_scale,
-                             watchdog_s=args.watchdog_s, seed=args.seed, egm_hz=args.egm_hz,
-                             camera_every=args.camera_every, faults=faults_from_args(args),
-                             log_path=args.log)
+    return EgmEmulatorConfig(**common_config(args), egm_hz=args.egm_hz,
+                             camera_every=args.camera_every)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the emulator of parsed flags until SIGINT/SIGTERM; the exit status."""
-    prog = "bsc-gym emulate egm"
-    try:
-        config = config_from_args(args)
-    except ValueError as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
-        return 2
-    try:
-        asyncio.run(EgmEmulator(config).run())
-    except ImportError as exc:
-        print(f"{prog}: error: {exc} (pip install \"bsc_gym[abb]\")", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"{prog}: error: cannot listen on {HOST}:{config.port} ({exc.strerror or exc})",
-              file=sys.stderr)
-        return 1
-    return 0
+    return serve("bsc-gym emulate egm", lambda: config_from_args(args),
+                 lambda config: EgmEmulator(config).run(), extra="abb")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m bsc_gym.backends.emulators.egm [flags]``."""
-    parser = argparse.ArgumentParser(prog="bsc-gym emulate egm",
-                                     description=__doc__.split("\n\n")[0])
-    add_arguments(parser)
-    return run(parser.parse_args(argv))
+    return emulator_main("bsc-gym emulate egm", __doc__ or "", add_arguments, run, argv)
 
 
 if __name__ == "__main__":

@@ -45,8 +45,8 @@ import json
 import math
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass, field
-from typing import Any, TextIO
+from dataclasses import dataclass
+from typing import Any, ClassVar, TextIO
 
 import numpy as np
 
@@ -67,11 +67,12 @@ from ..ros import (
 )
 from .common import (
     HOST,
-    Faults,
+    EmulatorRunConfig,
     RealTimeRig,
     add_common_arguments,
-    check_emulator,
-    faults_from_args,
+    common_config,
+    emulator_main,
+    serve,
 )
 
 TASKS = ("excavator", "quadrotor")
@@ -79,33 +80,23 @@ RESET_SERVICE = "/bsc/reset"
 
 
 @dataclass(frozen=True)
-class EmulatorConfig:
-    """An emulator run.
+class EmulatorConfig(EmulatorRunConfig):
+    """An emulator run (see the module docstring; fields of :class:`EmulatorRunConfig`).
+
+    ``task``: ``"excavator"`` or ``"quadrotor"``; ``port``: the rosbridge WebSocket's TCP
+    port.
 
     Attributes:
-        task: ``"excavator"`` or ``"quadrotor"``.
-        port: TCP port on 127.0.0.1 (0: a free one).
-        time_scale: robot seconds per wall second.
-        watchdog_s: stop when no command has arrived for this long [s, robot time].
         ros_version: the message type names it expects and stamps it writes (1 or 2).
-        seed: reset seed of the world at start and for a reset request without one.
-        faults: what to inject.
-        log_path: JSON-lines event log, or ``None``.
     """
 
+    tasks: ClassVar[tuple[str, ...]] = TASKS
     task: str = "excavator"
     port: int = 9090
-    time_scale: float = 1.0
-    watchdog_s: float = 0.5
     ros_version: int = 2
-    seed: int = 0
-    faults: Faults = field(default_factory=Faults)
-    log_path: str | None = None
 
     def __post_init__(self) -> None:
-        if self.task not in TASKS:
-            raise ConfigError(f"task: expected one of {list(TASKS)}, got {self.task!r}")
-        check_emulator(self.port, self.time_scale, self.watchdog_s, self.seed)
+        super().__post_init__()
         if self.ros_version not in (1, 2):
             raise ConfigError(f"ros_version: expected 1 or 2, got {self.ros_version!r}")
 
@@ -402,39 +393,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def config_from_args(args: argparse.Namespace) -> EmulatorConfig:
     """The :class:`EmulatorConfig` of parsed flags (ConfigError for a bad value)."""
-    faults = faults_from_args(args)
-    return EmulatorConfig(task=args.task, port=args.port, time_scale=args.time_scale,
-                          watchdog_s=args.watchdog_s, ros_version=args.ros_version,
-                          seed=args.seed, faults=faults, log_path=args.log)
+    return EmulatorConfig(**common_config(args), ros_version=args.ros_version)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the emulator of parsed flags until SIGINT/SIGTERM; the exit status."""
-    prog = "bsc-gym emulate ros"
-    try:
-        config = config_from_args(args)
-    except ValueError as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
-        return 2
-    try:
-        emulator = RosbridgeEmulator(config)
-        asyncio.run(emulator.run())
-    except ImportError as exc:
-        print(f"{prog}: error: {exc} (pip install \"bsc_gym[ros]\")", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"{prog}: error: cannot listen on {HOST}:{config.port} ({exc.strerror or exc})",
-              file=sys.stderr)
-        return 1
-    return 0
+    return serve("bsc-gym emulate ros", lambda: config_from_args(args),
+                 lambda config: RosbridgeEmulator(config).run(), extra="ros")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m bsc_gym.backends.emulators.rosbridge [flags]``."""
-    parser = argparse.ArgumentParser(prog="bsc-gym emulate ros", description=__doc__.split(
-        "\n\n")[0])
-    add_arguments(parser)
-    return run(parser.parse_args(argv))
+    return emulator_main("bsc-gym emulate ros", __doc__ or "", add_arguments, run, argv)
 
 
 if __name__ == "__main__":

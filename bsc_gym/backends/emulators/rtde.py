@@ -40,22 +40,22 @@ import socket
 import struct
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass, field
-from typing import Any, TextIO
+from dataclasses import dataclass
+from typing import Any, ClassVar, TextIO
 
 import numpy as np
 
-from ...errors import ConfigError
 from .. import netft, rtde
 from .common import (
     HOST,
-    Faults,
+    EmulatorRunConfig,
     RealTimeRig,
     add_common_arguments,
     bind_pair,
-    check_emulator,
+    common_config,
     delayed_sender,
-    faults_from_args,
+    emulator_main,
+    serve,
 )
 
 TASKS = ("surface", "handling")
@@ -72,31 +72,16 @@ SUPPORTED_INPUTS = frozenset(rtde.INPUTS)
 
 
 @dataclass(frozen=True)
-class RtdeEmulatorConfig:
-    """An emulator run (see the module docstring).
+class RtdeEmulatorConfig(EmulatorRunConfig):
+    """An emulator run (see the module docstring; fields of :class:`EmulatorRunConfig`).
 
-    Attributes:
-        task: ``"surface"`` or ``"handling"``.
-        port: RTDE TCP and Net F/T UDP port; the rig channel is ``port + 1`` (0: free ones).
-        time_scale: robot seconds per wall second.
-        watchdog_s: the script's watchdog [s, robot time].
-        seed: reset seed at start and for a reset request without one.
-        faults: what to inject.
-        log_path: JSON-lines event log, or ``None``.
+    ``task``: ``"surface"`` or ``"handling"``; ``port``: RTDE TCP and Net F/T UDP port, the
+    rig channel is ``port + 1`` (0: free ones); ``watchdog_s``: the script's watchdog.
     """
 
+    tasks: ClassVar[tuple[str, ...]] = TASKS
     task: str = "surface"
     port: int = 30004
-    time_scale: float = 1.0
-    watchdog_s: float = 0.5
-    seed: int = 0
-    faults: Faults = field(default_factory=Faults)
-    log_path: str | None = None
-
-    def __post_init__(self) -> None:
-        if self.task not in TASKS:
-            raise ConfigError(f"task: expected one of {list(TASKS)}, got {self.task!r}")
-        check_emulator(self.port, self.time_scale, self.watchdog_s, self.seed)
 
 
 def rotation_vector(R: np.ndarray) -> list[float]:
@@ -488,34 +473,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def config_from_args(args: argparse.Namespace) -> RtdeEmulatorConfig:
     """The :class:`RtdeEmulatorConfig` of parsed flags (ConfigError for a bad value)."""
-    return RtdeEmulatorConfig(task=args.task, port=args.port, time_scale=args.time_scale,
-                              watchdog_s=args.watchdog_s, seed=args.seed,
-                              faults=faults_from_args(args), log_path=args.log)
+    return RtdeEmulatorConfig(**common_config(args))
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the emulator of parsed flags until SIGINT/SIGTERM; the exit status."""
-    prog = "bsc-gym emulate rtde"
-    try:
-        config = config_from_args(args)
-    except ValueError as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
-        return 2
-    try:
-        asyncio.run(RtdeEmulator(config).run())
-    except OSError as exc:
-        print(f"{prog}: error: cannot listen on {HOST}:{config.port} ({exc.strerror or exc})",
-              file=sys.stderr)
-        return 1
-    return 0
+    return serve("bsc-gym emulate rtde", lambda: config_from_args(args),
+                 lambda config: RtdeEmulator(config).run())
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m bsc_gym.backends.emulators.rtde [flags]``."""
-    parser = argparse.ArgumentParser(prog="bsc-gym emulate rtde",
-                                     description=__doc__.split("\n\n")[0])
-    add_arguments(parser)
-    return run(parser.parse_args(argv))
+    return emulator_main("bsc-gym emulate rtde", __doc__ or "", add_arguments, run, argv)
 
 
 if __name__ == "__main__":
