@@ -323,6 +323,19 @@ def seed_6_3(opts: Options) -> pathlib.Path:
     return write_report(opts, lines)
 
 
+def unmerged_model(opts: Options) -> pathlib.Path:
+    """The skilled demonstration learned without merging (cached; after the skilled one)."""
+    demo_path = opts.out / "demo_skilled.parquet"
+    return cached_model(opts, "skilled_unmerged", lambda: Demonstration.from_parquet(demo_path),
+                        {**LEARNING, "merge": False})[1]
+
+
+def unmerged_specs(opts: Options, unmerged: pathlib.Path) -> list[RunSpec]:
+    """The novices with BSC over the unmerged model (their manual runs are shared)."""
+    return [s for s in paired_stage_specs(opts, unmerged, experiment="seed-6.3")
+            if s.condition == "bsc"]
+
+
 def learning_choice(opts: Options, model_path: pathlib.Path, per_op: pd.DataFrame
                     ) -> list[str]:
     """The result against one learning choice: the same demonstration without merging.
@@ -332,13 +345,8 @@ def learning_choice(opts: Options, model_path: pathlib.Path, per_op: pd.DataFram
     visit regions then joins distinct phases. Reported, not chosen from: the default
     stays what calibration chose.
     """
-    demo_path = opts.out / "demo_skilled.parquet"
-    unmerged = cached_model(opts, "skilled_unmerged",
-                            lambda: Demonstration.from_parquet(demo_path),
-                            {**LEARNING, "merge": False})[1]
-    specs = [s for s in paired_stage_specs(opts, unmerged, experiment="seed-6.3")
-             if s.condition == "bsc"]
-    rows = run_specs(opts, specs)
+    unmerged = unmerged_model(opts)
+    rows = run_specs(opts, unmerged_specs(opts, unmerged))
     other = per_operator(rows).assign(condition="bsc_unmerged")
     both = pd.concat([per_op[per_op["condition"] == "manual"], other], ignore_index=True)
     n_default = SubgoalModel.load_json(model_path).n_subgoals
@@ -425,6 +433,7 @@ def _start_seed_6_3(opts: Options) -> tuple[pathlib.Path, dict[str, Future]]:
     model_path = skilled.result()
     traces = joint_state_traces(opts, model_path)
     submit(opts, paired_stage_specs(opts, model_path, experiment="seed-6.3")
+           + unmerged_specs(opts, unmerged_model(opts))  # learned here: ~0.1 s
            + paired_stage_specs(practice, model_path, experiment="seed-6.3-practice")
            + visit_rule_specs(opts, model_path))
     plan_path = plan.result()
