@@ -9,9 +9,10 @@ demonstration and its learning) as soon as they are known and returns at once; t
 experiment asks for results only when it needs them (:meth:`Pool.wait`), so the novices'
 manual runs proceed while the skilled operator demonstrates.
 
-Backends: ``loky`` (local processes: the same reusable executor joblib uses, so the
-workers are started once per experiment) overlaps; ``sequential`` runs everything at
-submission, in the parent, in submission order; ``dask`` and ``ray`` keep their
+Backends: ``loky`` (local processes: a loky executor of the pool's own, started once per
+experiment and shut down by :meth:`Pool.close`; not loky's process-wide reusable one,
+which joblib's ``Parallel`` expects to have set up itself) overlaps; ``sequential`` runs
+everything at submission, in the parent, in submission order; ``dask`` and ``ray`` keep their
 stage-by-stage fan-out through :func:`~.runner.run_all` (a cluster has workers to spare)
 and run side tasks in the parent.
 """
@@ -63,9 +64,9 @@ class Pool:
         self._runs: dict[tuple[str, str], Future] = {}  # (store root, run id) -> future
         self._executor: Any = None
         if backend == "loky":
-            from joblib.externals.loky import get_reusable_executor
+            from joblib.externals.loky.process_executor import ProcessPoolExecutor
 
-            self._executor = get_reusable_executor(max_workers=self.n_jobs)
+            self._executor = ProcessPoolExecutor(max_workers=self.n_jobs)
 
     @property
     def overlaps(self) -> bool:
@@ -121,6 +122,19 @@ class Pool:
                 bar.update(1)
         finally:
             bar.close()
+
+    def close(self) -> None:
+        """Stop the workers (after the work already submitted); the pool takes no more."""
+        if self._executor is not None:
+            self._executor.shutdown(wait=True)
+            self._executor = None
+            self.backend = "sequential"
+
+    def __enter__(self) -> Pool:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
 
     @staticmethod
     def _now(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Future:

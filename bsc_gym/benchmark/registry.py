@@ -25,8 +25,15 @@ class Experiment:
         self.name, self.ref, self.task = name, ref, task
 
     def __call__(self, opts: Options) -> pathlib.Path:
-        """Run the experiment (on one pool of workers, :mod:`.pool`); its report's path."""
-        return resolve(self.ref)(with_pool(opts))
+        """Run the experiment (on one pool of workers, :mod:`.pool`); its report's path.
+
+        A pool made here is closed when the experiment ends (its workers stop).
+        """
+        if opts.pool is not None:
+            return resolve(self.ref)(opts)
+        opts = with_pool(opts)
+        with opts.pool:
+            return resolve(self.ref)(opts)
 
     @property
     def summary(self) -> str:

@@ -44,6 +44,7 @@ from .. import egm
 from .common import (
     HOST,
     EmulatorRunConfig,
+    Faults,  # noqa: F401  (the inherited config field's type, resolved here by pdoc)
     RealTimeRig,
     add_common_arguments,
     bind_pair,

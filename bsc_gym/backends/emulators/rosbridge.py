@@ -68,6 +68,7 @@ from ..ros import (
 from .common import (
     HOST,
     EmulatorRunConfig,
+    Faults,  # noqa: F401  (the inherited config field's type, resolved here by pdoc)
     RealTimeRig,
     add_common_arguments,
     common_config,

@@ -49,6 +49,7 @@ from .. import netft, rtde
 from .common import (
     HOST,
     EmulatorRunConfig,
+    Faults,  # noqa: F401  (the inherited config field's type, resolved here by pdoc)
     RealTimeRig,
     add_common_arguments,
     bind_pair,
