@@ -150,7 +150,6 @@ class ABBEgmWorld(HardwareWorld):
         self._det_frame = -1
         self._detections: dict[str, tuple[float, float, float]] = {}
         self._egm_lock = threading.Lock()
-        self._stepping = False
         self.egm_messages = 0
         self.egm_replies = 0
         guard = cfg.guard or self.default_guard()
@@ -261,16 +260,6 @@ class ABBEgmWorld(HardwareWorld):
     def _position(self, state: State) -> FloatArray:
         return np.append(state.q, 0.0)  # the gripper axis has no box
 
-    def apply(self, command: FloatArray) -> State:
-        """As :meth:`HardwareWorld.apply`; the EGM thread answers while this steps."""
-        self._stepping = True
-        return super().apply(command)
-
-    def stop(self, reason: str = "stop", *, flush: bool = False) -> None:
-        """As :meth:`HardwareWorld.stop`: one stop reference, then the EGM answers cease."""
-        self._stepping = False
-        super().stop(reason, flush=flush)
-
     def _send(self, command: FloatArray) -> None:
         if self._sock is None or self._lost is not None:
             return
@@ -304,7 +293,6 @@ class ABBEgmWorld(HardwareWorld):
     # ------------------------------------------------------------ reset
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> State:
         """Stop the arm, reset the scene through the rig channel (``options``: objects)."""
-        self._stepping = False
         self._reset_options = dict(options or {})
         return super().reset(seed=seed, options=options)
 

@@ -258,6 +258,9 @@ class HardwareWorld:
         self.guard = CommandGuard(guard, self.dt, stop=self._send_quietly)
         self.pacer = Pacer(self.dt / link.time_scale, link.overrun_tolerance)
         self.stops_sent = 0
+        #: Whether the command going out comes from a step (True) or is a stop or the
+        #: stop of a reset (False): transports that send stops another way read it.
+        self._stepping = False
         self._connect()
         _register(self)
 
@@ -312,6 +315,7 @@ class HardwareWorld:
         A robot without a reset service is only stopped: the episode starts where it
         stands (``seed`` then has no effect).
         """
+        self._stepping = False
         self._check_usable("reset")
         try:
             self.guard.reset()
@@ -343,6 +347,7 @@ class HardwareWorld:
                 was sent.
             EnvStateError: before a reset, after a stop for an error, or after close.
         """
+        self._stepping = True
         self._check_usable("apply")
         if self._halted is not None:
             raise EnvStateError(f"{self.name}: the robot was stopped ({self._halted}); "
@@ -387,6 +392,7 @@ class HardwareWorld:
             reason: why (logged; named by the next refused step).
             flush: wait ``stop_flush_s`` so the command reaches the wire (before an exit).
         """
+        self._stepping = False
         self._halted = reason
         if self._closed:
             return

@@ -161,7 +161,6 @@ class _URRtdeWorld(HardwareWorld):
         self._netft: NetFTClient | None = None
         self.rig: RigChannel | None = None
         self._send_lock = threading.Lock()
-        self._stepping = False
         self._beat = 0
         self._dout = 0
         self._tare_g = np.zeros(3)
@@ -300,20 +299,9 @@ class _URRtdeWorld(HardwareWorld):
         if self.rig is not None:
             self.rig.close()
 
-    def apply(self, command: FloatArray) -> State:
-        """As :meth:`HardwareWorld.apply`; its commands go out as speedj (mode 1)."""
-        self._stepping = True
-        return super().apply(command)
-
-    def stop(self, reason: str = "stop", *, flush: bool = False) -> None:
-        """As :meth:`HardwareWorld.stop`; the stop goes out as stopj (mode 0)."""
-        self._stepping = False
-        super().stop(reason, flush=flush)
-
     # ------------------------------------------------------------ reset
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> State:
         """Stop the arm; with a rig channel, reset the scene (``options`` go to it)."""
-        self._stepping = False
         self._reset_options = dict(options or {})
         return super().reset(seed=seed, options=options)
 
