@@ -43,20 +43,24 @@ def test_dense_terms_are_in_info_and_sum_to_the_reward():
     assert reward == pytest.approx(sum(info[n] for n in names))
 
 
-def test_default_reward_unchanged_by_the_selector():
+@pytest.mark.parametrize(("env_id", "m"), [("bsc/QuadrotorAcrobatics-v0", 3),
+                                         ("bsc/UR5MaterialHandling-v0", 7)])
+def test_default_reward_unchanged_by_the_selector(env_id, m):
     """``reward="default"`` is what the registered id gives (same seeded rollout)."""
     out = []
     for kwargs in ({}, {"task": {"reward": "default"}}):
-        env = gym.make("bsc/QuadrotorAcrobatics-v0", **kwargs)
+        env = gym.make(env_id, **kwargs)
         env.reset(seed=3)
         rng = np.random.default_rng(3)
-        out.append([env.step(rng.uniform(-1, 1, 3).astype(np.float32))[1] for _ in range(50)])
+        out.append([env.step(rng.uniform(-1, 1, m).astype(np.float32))[1] for _ in range(50)])
+        env.close()
     assert out[0] == out[1]
 
 
-def test_unknown_reward_is_a_clear_error():
-    with pytest.raises(ConfigError, match="reward: expected one of"):
-        gym.make("bsc/QuadrotorAcrobatics-v0", task={"reward": "sparse"})
+@pytest.mark.parametrize("env_id", ["bsc/QuadrotorAcrobatics-v0", "bsc/UR5MaterialHandling-v0"])
+def test_unknown_reward_is_a_clear_error(env_id):
+    with pytest.raises(ConfigError, match="reward: expected one of .*'dense'.*got 'sparse'"):
+        gym.make(env_id, task={"reward": "sparse"})
 
 
 class _Still:
@@ -115,3 +119,50 @@ class _Stick(_Still):
 
     def act(self, observation, info):
         return np.zeros(self.m)
+
+
+HANDLING_TERMS = ("reward_approach", "reward_grasp", "reward_lift", "reward_placed",
+                  "reward_loose", "reward_time")
+
+
+def test_ur5_handling_scripted_pick_and_place_scores_above_idle_under_dense_reward():
+    from bsc_gym.envs.ur5_surface.handling_script import PickAndPlaceScript
+
+    returns = []
+    for scripted in (True, False):
+        env = gym.make("bsc/UR5MaterialHandling-v0", task={"reward": "dense"},
+                       max_episode_steps=1500)
+        operator = PickAndPlaceScript.for_env(env) if scripted else _Still()
+        sums: list[float] = []
+
+        def add_terms(obs, action, info, sums=sums):
+            sums.append(sum(info[n] for n in HANDLING_TERMS))
+
+        run = run_operator(env, operator, cycles=1, seed=5001, on_step=add_terms)
+        assert sums == pytest.approx(run.rewards.tolist(), rel=1e-12, abs=1e-15)
+        returns.append(float(np.sum(run.rewards)))
+        if scripted:
+            assert run.metrics["placed"] == 1 and run.terminated  # the script did the task
+        env.close()
+    assert returns[1] <= 0.0  # idle: only the time cost
+    assert returns[0] > returns[1] + 10.0
+
+
+def test_ur5_handling_dense_reward_costs_a_dropped_block():
+    from bsc_gym.envs.ur5_surface.handling_script import PickAndPlaceScript
+
+    env = gym.make("bsc/UR5MaterialHandling-v0", task={"reward": "dense"})
+    script = PickAndPlaceScript.for_env(env)
+    obs, info = env.reset(seed=5001)
+    script.reset(seed=0, plan=env.unwrapped.plan)
+    while "lift" not in info["events"]:
+        obs, _, _, _, info = env.step(script.act(obs, info))
+    loose, rewards = 0.0, []
+    for _ in range(100):  # open 3 cm above the seat: the block falls back into A
+        _, reward, terminated, _, info = env.step(np.array([0] * 6 + [-1], np.float32))
+        loose += info["reward_loose"]
+        rewards.append(reward)
+    assert not terminated and info["metrics"]["placed"] == 0
+    assert -0.5 < loose < -0.1  # 5 per metre of the fall (about 3 cm) and its bounce
+    assert sum(rewards) < loose  # and the pad, left 3 cm above the block, is farther from it
+    env.close()

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium as gym
@@ -17,6 +17,7 @@ import numpy as np
 
 from ...validation import FloatArray, check_real, clip
 from ..core import KINEMATICS, SCENE, Plan, State, Step, World, option_count
+from .reward import HandlingReward, check_reward
 
 OBS_DIM = 27
 OBS_BOUND = 3.0
@@ -42,16 +43,40 @@ class HandlingTaskConfig:
         place_tol_m: horizontal distance of the block from cavity B's centre.
         seat_tol_m: height of its bottom above cavity B's floor.
         lift_m: the block counts as lifted this far above its seat.
+        reward: ``"default"`` or ``"dense"`` (for learning; see
+            :mod:`bsc_gym.envs.ur5_surface.reward`).
     """
 
     place_tol_m: float = 0.005
     seat_tol_m: float = 0.003
     lift_m: float = 0.03
+    reward: str = "default"
 
     def __post_init__(self) -> None:
+        check_reward(self.reward)
         check_real("place_tol_m", self.place_tol_m, low=0.0, low_open=True)
         check_real("seat_tol_m", self.seat_tol_m, low=0.0, low_open=True)
         check_real("lift_m", self.lift_m, low=0.0, low_open=True)
+
+
+def pad_pose(x: float, y: float, z: float, yaw: float) -> FloatArray:
+    """The pad's pose pointing down at ``(x, y, z)`` with X_b at heading ``yaw`` (4 x 4)."""
+    T = np.eye(4)
+    c, s = math.cos(yaw), math.sin(yaw)
+    T[:3, :3] = np.array([[c, s, 0.0], [s, -c, 0.0], [0.0, 0.0, -1.0]])
+    T[:3, 3] = [x, y, z]
+    return T
+
+
+@dataclass(frozen=True)
+class HandlingPlan(Plan):
+    """The pick-and-place's pad poses (for human models and scripts): ``points`` and these.
+
+    Attributes:
+        headings_rad: ``(n,)`` the pad's heading at each point (:func:`pad_pose`).
+    """
+
+    headings_rad: FloatArray = field(default_factory=lambda: np.zeros(0))
 
 
 class HandlingTask:
@@ -103,6 +128,8 @@ class HandlingTask:
         self._completion: float | None = None
         self._key_error = 90.0
         self._clipped = 0
+        self._reward = HandlingReward(self.config)
+        self._loose_from: FloatArray | None = None
 
     def _seat(self, state: State) -> tuple[float, float, float]:
         """Distance from cavity B's centre, height above its floor, key error [deg]."""
@@ -117,14 +144,13 @@ class HandlingTask:
         """Grasp, lift and placement events over one control period."""
         cfg = self.config
         events: list[str] = []
-        terms = {"reward_grasp": 0.0, "reward_lift": 0.0, "reward_placed": 0.0,
-                 "reward_time": -0.001}
+        grasped = lifted = placed = False
         self._clipped += clipped
         gripping = bool(state.sensors["gripping"])
         if gripping and not self._gripping:
             events.append("grasp")
             self._grasps += 1
-            terms["reward_grasp"] = 1.0 if self._grasps == 1 else 0.0
+            grasped = self._grasps == 1
         if self._gripping and not gripping:
             events.append("release")
         self._gripping = gripping
@@ -132,7 +158,7 @@ class HandlingTask:
         if gripping and not self._lifted and state.sensors["block_pos"][2] > seat_a + cfg.lift_m:
             self._lifted = True
             events.append("lift")
-            terms["reward_lift"] = 1.0
+            lifted = True
         horizontal, height, key = self._seat(state)
         self._key_error = key
         if not gripping and not self.placed and horizontal <= cfg.place_tol_m and \
@@ -140,8 +166,30 @@ class HandlingTask:
             self.placed = True
             self._completion = state.t - self._t0
             events += ["placed", "cycle_complete"]
-            terms["reward_placed"] = 10.0
+            placed = True
+        dt = float(self.world.dt)
+        if self._reward.dense:
+            terms = self._reward.terms(grasped=grasped, lifted=lifted, placed=placed, dt=dt,
+                                       **self._shaping(state, gripping))
+        else:
+            terms = self._reward.terms(grasped=grasped, lifted=lifted, placed=placed, dt=dt)
         return Step(float(sum(terms.values())), terms, events, self.placed)
+
+    def _shaping(self, state: State, gripping: bool) -> dict[str, float]:
+        """The dense reward's distances (:class:`~.reward.HandlingReward`)."""
+        cfg = self.world.scene
+        s = state.sensors
+        pos = np.asarray(s["block_pos"], dtype=np.float64)
+        top = pos + np.array([0.0, 0.0, BLOCK_HALF[2]])
+        seat = np.array([cfg.platform_b[0], cfg.platform_b[1], cfg.floor_z_m + BLOCK_HALF[2]])
+        loose = 0.0
+        if not gripping and self._loose_from is not None:
+            loose = float(np.linalg.norm(pos - self._loose_from))
+        self._loose_from = pos.copy()
+        return {"to_block_m": float(np.linalg.norm(np.asarray(s["tip"]) - top)),
+                "to_seat_m": float(np.linalg.norm(pos - seat)),
+                "key_error_rad": abs(wrap_key(float(s["block_yaw"]) - cfg.cavity_b_yaw_rad)),
+                "loose_m": loose}
 
     def observe(self, state: State) -> FloatArray:
         """Joints, force, pad pose, grip, block position and heading (27 values, clipped)."""
@@ -165,27 +213,25 @@ class HandlingTask:
         """``force_z``: the measured force along Z_b [N]."""
         return {"force_z": float(state.sensors["force"][2])}
 
-    def plan(self) -> Plan:
+    def plan(self) -> HandlingPlan:
         """Above A, grasp, lift, above B turned, insert (pad poses; human models only)."""
         w = self.world
         cfg = w.scene
         top = cfg.floor_z_m + 2 * BLOCK_HALF[2]
-        poses: list[tuple[str, FloatArray]] = []
+        names, points, headings, qs = [], [], [], []
+        q = np.asarray(w.seed_q)
         for name, (x, y), yaw, z in (
                 ("above_a", cfg.platform_a, 0.0, top + 0.05),
                 ("grasp", cfg.platform_a, 0.0, top),
                 ("lift", cfg.platform_a, 0.0, top + 0.08),
                 ("above_b", cfg.platform_b, cfg.cavity_b_yaw_rad, top + 0.08),
                 ("insert", cfg.platform_b, cfg.cavity_b_yaw_rad, top + 0.001)):
-            T = np.eye(4)
-            c, s = math.cos(yaw), math.sin(yaw)
-            T[:3, :3] = np.array([[c, s, 0.0], [s, -c, 0.0], [0.0, 0.0, -1.0]])
-            T[:3, 3] = [x, y, z]
-            poses.append((name, T))
-        qs, q = [], np.asarray(w.seed_q)
-        for _, T in poses:
+            T = pad_pose(x, y, z, yaw)
             q, _ = w.chain.ik(T, q)
+            names.append(name)
+            points.append(T[:3, 3])
+            headings.append(yaw)
             qs.append(q)
         q_arr = np.array(qs)
-        return Plan(tuple(n for n, _ in poses), q_arr, w.dofs.normalize(q_arr),
-                    np.array([T[:3, 3] for _, T in poses]))
+        return HandlingPlan(tuple(names), q_arr, w.dofs.normalize(q_arr), np.array(points),
+                            headings_rad=np.array(headings))

@@ -32,7 +32,14 @@ def make_material_handling_env(render_mode: str | None = None, width: int = 480,
     sin/cos of its heading.
 
     ## Rewards
-    ``+1 on the grasp, +1 on the lift, +10 when placed``, minus 0.001 per step.
+    ``+1 on the grasp, +1 on the lift, +10 when placed``, minus 0.001 per step (terms
+    ``reward_grasp``, ``reward_lift``, ``reward_placed``, ``reward_time``). With
+    ``task={"reward": "dense"}`` (for learning): the same events, ``10 per metre`` of
+    potential-based progress (the pad toward the block's top, the block toward its seat
+    in cavity B, 0.05 m per radian of its key error), ``-5 per metre`` the block moves
+    while not held (dropped or knocked), ``-0.1 per second`` (terms ``reward_approach``,
+    ``reward_grasp``, ``reward_lift``, ``reward_placed``, ``reward_loose``,
+    ``reward_time``; :mod:`.reward`).
 
     ## Starting State
     The pad 5 cm above the block (+-1 cm), pointing down, gripper open.
