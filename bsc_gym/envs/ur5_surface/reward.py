@@ -46,8 +46,11 @@ step`` (terms ``reward_grasp``, ``reward_lift``, ``reward_placed``, ``reward_tim
 
 Doing the task gains about ``10 (0.05 + 0.40 + 0.08) + 12`` (the pad's 5 cm to the block,
 the block's 40 cm from A to B, its quarter turn, the three events) less the time; an idle
-arm scores ``-0.1 per second`` (nothing moves); ``benchmarks/dense_rewards.py`` prints
-both with a random arm's (``tests/rl/test_rewards.py`` checks skilled above idle).
+arm scores ``-0.1 per second`` and the block's settling at the start (-0.0007 in 12 s);
+a random arm loses approach (it wanders off the block). ``benchmarks/dense_rewards.py``
+prints the three: one seeded 12 s episode, scripted pick-and-place (placed after 9.8 s)
+16.29, random -4.88, idle -1.20 (``tests/rl/test_rewards.py`` checks scripted > idle,
+idle <= 0, and that a dropped block costs).
 """
 
 from __future__ import annotations
