@@ -68,7 +68,8 @@ class PickAndPlaceScript:
         if not isinstance(p, HandlingPlan):
             raise TypeError(f"plan: expected a HandlingPlan (bsc/UR5MaterialHandling-v0), "
                             f"got {type(p).__name__}")
-        self._targets = [(name, pad_pose(*point, yaw)) for name, point, yaw in
+        self._targets = [(name, pad_pose(float(x), float(y), float(z), float(yaw)))
+                         for name, (x, y, z), yaw in
                          zip(p.names, p.points, p.headings_rad, strict=True)]
         self._k = 0
         self._steps = 0
