@@ -57,7 +57,8 @@ class OperatorRun:
     last_q: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
-def _plan_source(env: gym.Env) -> Any:
+def plan_source(env: gym.Env) -> Any:
+    """The env's ``plan`` method (what an operator's ``reset`` is given), or ``None``."""
     base: Any = env.unwrapped
     return base.plan if hasattr(base, "plan") else None
 
@@ -81,7 +82,7 @@ def run_operator(
     reset_options = {"cycles": cycles, **(options or {})}
     obs, info = env.reset(seed=seed, options=dict(reset_options))
     operator.reset(seed=int(np.random.SeedSequence(seed).generate_state(1)[0]),
-                   plan=_plan_source(env))
+                   plan=plan_source(env))
     ts, qs, us, events, observations, rewards = [], [], [], [], [obs], []
     limit = max_steps if max_steps is not None else 10**9
     terminated = truncated = False

@@ -8,6 +8,15 @@ deterministic action), saved as an ordinary SB3 model, so that it loads like a t
 expert (:func:`~.surrogate.load_policy`) and PPO can fine-tune it
 (``train(..., init=path)``). Its log-std is set low (``log_std``), so a fine-tuning
 PPO starts near the clone.
+
+A clone fitted to the demonstrator's own states alone drifts into states it never saw
+and stays there (the excavator's stood still in every calibration episode: the
+compounding error of Ross, Gordon & Bagnell 2011). :func:`dagger` therefore aggregates
+data the way their DAgger does: each round the episode is driven by the demonstrator
+with probability ``beta`` and by the current clone otherwise, step by step, while the
+demonstrator labels every visited state with its own command; the clone is refitted on
+all labels so far. The demonstrator is a human model acting on its observation, so it
+can label any state it is shown.
 """
 
 from __future__ import annotations
@@ -19,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError
+from ..validation import check_int
 from . import require_rl
 
 
@@ -37,6 +47,39 @@ def demonstrations(make_env: Callable[[], Any], operators: Sequence[Any],
             obs.append(np.asarray(run.observations[:k], dtype=np.float32))
             act.append(np.asarray(run.u[:k], dtype=np.float32))
     return np.concatenate(obs), np.concatenate(act)
+
+
+def dagger_round(make_env: Callable[[], Any], expert: Any, clone: Any, seeds: Sequence[int],
+                 cycles: int, beta: float, *, seed: int = 0
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """One DAgger round: ``(observations, expert commands)`` on mixed-control episodes.
+
+    Each step the expert (an operator) gives its command for the observation; the env
+    receives it with probability ``beta``, else the clone's deterministic action.
+    """
+    from ..human_models.recording import plan_source
+
+    rng = np.random.default_rng(seed)
+    obs_out, act_out = [], []
+    for s in seeds:
+        env = make_env()
+        obs, info = env.reset(seed=int(s), options={"cycles": cycles})
+        expert.reset(seed=int(np.random.SeedSequence(int(s)).generate_state(1)[0]),
+                     plan=plan_source(env))
+        done = False
+        while not done:
+            label = np.asarray(expert.act(obs, info), dtype=np.float32)
+            obs_out.append(np.asarray(obs, dtype=np.float32))
+            act_out.append(label)
+            if rng.random() < beta:
+                action = label
+            else:
+                action, _ = clone.predict(np.asarray(obs, dtype=np.float32),
+                                          deterministic=True)
+            obs, _, term, trunc, info = env.step(np.asarray(action, dtype=np.float32))
+            done = term or trunc
+        env.close()
+    return np.stack(obs_out), np.stack(act_out)
 
 
 def behaviour_clone(make_env: Callable[[], Any], observations: np.ndarray,
@@ -100,18 +143,23 @@ DEMO_SEEDS = tuple(range(1000, 1020))
 
 def clone_operator(task: str, out: pathlib.Path, *, preset: str = "skilled",
                    seeds: Sequence[int] = DEMO_SEEDS, cycles: int = 2, epochs: int = 80,
-                   seed: int = 0) -> dict[str, Any]:
+                   seed: int = 0, dagger_rounds: int | None = None) -> dict[str, Any]:
     """``bsc-gym train bc``: clone a scripted preset of ``task`` from its demonstrations.
 
-    Records ``cycles`` cycles of ``make_operator(preset, task=task)`` per seed on the
-    task's RL env (dense reward, a long episode so the cycles fit), fits a policy
-    (:func:`behaviour_clone`) and saves it to ``out`` (a .zip).
+    Records ``cycles`` cycles of the task's own operator of that preset
+    (``OperatorSpec(preset=preset, task=task).build(dt)``: the bundle's default family,
+    for the excavator the workspace operators, who pick their own dig and dump points and
+    never read ``plan()``; for the quadrotor the scripted pilot) per seed on the task's RL
+    env (dense reward, a long episode so the cycles fit), fits a policy
+    (:func:`behaviour_clone`) and saves it to ``out`` (a .zip). Then ``dagger_rounds``
+    rounds of :func:`dagger` (default: the task's ``RLTask.dagger_rounds``), round ``r``
+    with ``beta = 0.5^r`` on the same seeds, each refitting on all labels so far.
     """
     import gymnasium as gym
 
     import bsc_gym  # noqa: F401
 
-    from ..human_models.presets import make_operator
+    from ..human_models.spec import OperatorSpec
     from .tasks import rl_task
     from .train import task_env_factory
 
@@ -121,7 +169,19 @@ def clone_operator(task: str, out: pathlib.Path, *, preset: str = "skilled",
     env.close()
     long_env = lambda: gym.make(t.env_id, task={"reward": "dense"},  # noqa: E731
                                 max_episode_steps=4 * cycles * t.episode_steps)
-    x, y = demonstrations(long_env, [make_operator(preset, task=task, dt=dt)], seeds, cycles)
+    op = OperatorSpec(preset=preset, task=task).build(dt)
+    x, y = demonstrations(long_env, [op], seeds, cycles)
+    rounds = t.dagger_rounds if dagger_rounds is None else check_int(
+        "dagger_rounds", dagger_rounds, low=0)
+    fit = behaviour_clone(task_env_factory(t), x, y, pathlib.Path(out), epochs=epochs,
+                          seed=seed)
+    from .surrogate import load_policy
+
+    for r in range(1, rounds + 1):
+        xr, yr = dagger_round(long_env, op, load_policy(out), seeds, cycles, 0.5 ** r,
+                              seed=seed + r)
+        x, y = np.concatenate([x, xr]), np.concatenate([y, yr])
+        fit = behaviour_clone(task_env_factory(t), x, y, pathlib.Path(out), epochs=epochs,
+                              seed=seed)
     return {"task": task, "preset": preset, "seeds": [int(s) for s in seeds],
-            "cycles": cycles, **behaviour_clone(task_env_factory(t), x, y, pathlib.Path(out),
-                                                epochs=epochs, seed=seed)}
+            "cycles": cycles, "dagger_rounds": rounds, **fit}

@@ -45,7 +45,8 @@ def _bc(args: argparse.Namespace) -> int:
     from .bc import clone_operator
 
     print(json.dumps(clone_operator(args.task, pathlib.Path(args.out), preset=args.preset,
-                                    epochs=args.epochs, seed=args.seed), indent=1))
+                                    epochs=args.epochs, seed=args.seed,
+                                    dagger_rounds=args.dagger), indent=1))
     return 0
 
 
@@ -100,4 +101,7 @@ def add_train(sub: Any, common: argparse.ArgumentParser, positive_int: Any) -> N
     q = base("bc", "clone a scripted operator preset from its demonstrations")
     q.add_argument("--preset", default="skilled", help="scripted preset (default skilled)")
     q.add_argument("--epochs", type=positive_int, default=80, help="default 80")
+    q.add_argument("--dagger", type=int, default=None, metavar="ROUNDS",
+                   help="DAgger rounds after the first fit (default: the task's, 4 for the "
+                        "excavator, 0 for the quadrotor)")
     q.set_defaults(func=_bc)

@@ -35,6 +35,7 @@ class RLTask:
         hyper: keyword arguments of the SB3 algorithm.
         n_envs: parallel envs (``DummyVecEnv``: on 2 cores the synchronous vector env
             is the faster one, FACTS.md).
+        dagger_rounds: DAgger rounds of the task's behaviour clone (:func:`.bc.dagger`).
     """
 
     task: str
@@ -43,6 +44,7 @@ class RLTask:
     algo: str
     hyper: dict[str, Any] = field(default_factory=dict)
     n_envs: int = 4
+    dagger_rounds: int = 0
 
     def make_kwargs(self) -> dict[str, Any]:
         """``gym.make`` arguments: the dense reward and the training episode length."""
@@ -58,7 +60,7 @@ TASKS: dict[str, RLTask] = {
         "excavator", "bsc/ExcavatorTrenchLoad-v1", 1200, "SAC",
         {"learning_starts": 1000, "batch_size": 256, "learning_rate": 3e-4, "gamma": 0.99,
          "train_freq": 4, "gradient_steps": 1, "policy_kwargs": {"net_arch": [64, 64]}},
-        n_envs=2),
+        n_envs=2, dagger_rounds=4),
 }
 
 
