@@ -58,8 +58,11 @@ class ArmWorld(RendersOffscreen):
         d.act[: self.n_arm] = q  # the servos' set-points
 
     def _drive(self, command: FloatArray) -> None:
+        """Servo set-point rates ``speeds * command[:n]`` for one control period."""
         n = self.n_arm
-        self.data.ctrl[:n] = self.speeds * np.asarray(command[:n], dtype=np.float64)
+        # the product written straight into MuJoCo's ctrl (no temporary)
+        np.multiply(self.speeds, np.asarray(command[:n], dtype=np.float64),
+                    out=self.data.ctrl[:n])
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
 
     def render(self, width: int, height: int, camera: str = "side",

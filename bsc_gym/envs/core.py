@@ -367,7 +367,10 @@ class ActionCheck:
     A real (bool, int, float) array of the right shape is checked and clipped with
     scalar code on its elements (for a few axes that is ~3x cheaper than the numpy
     idiom); the result is the same float64 array, bit for bit, as
-    ``np.minimum(np.maximum(a, low), high)``. Anything else, and any failure, takes the
+    ``np.minimum(np.maximum(a, low), high)``. When every component is finite and
+    within bounds that all axes share (a ``Box(-1, 1)``), ``min``/``max``/``sum`` of
+    the elements decide it without the per-element loop (a NaN or an infinity makes
+    ``sum`` non-finite and takes the loop). Anything else, and any failure, takes the
     general path, which raises the documented error.
     """
 
@@ -376,15 +379,23 @@ class ActionCheck:
         self._shape = space.shape
         self._low = space.low.astype(np.float64).ravel().tolist()
         self._high = space.high.astype(np.float64).ravel().tolist()
+        self._bounds = list(zip(self._low, self._high, strict=True))
         self._fast = len(space.shape) == 1 and space.shape[0] <= _SCALAR_SIZE
+        # the common bounds of every axis, when they share them (else no shortcut)
+        self._shared = self._fast and len(set(self._bounds)) == 1
+        self._lo, self._hi = self._bounds[0] if self._shared else (math.inf, -math.inf)
 
     def __call__(self, action: Any) -> tuple[FloatArray, int]:
         """``(clipped float64 action, number of clipped components)``; see :func:`check_action`."""
         if (self._fast and type(action) is np.ndarray and action.shape == self._shape
                 and action.dtype.kind in "biuf"):
+            values = action.tolist()
+            if (self._shared and self._lo <= min(values) and max(values) <= self._hi
+                    and -math.inf < sum(values) < math.inf):
+                return np.array(values, dtype=np.float64), 0  # nothing to clip
             out: list[float] = []
             clipped = 0
-            for v, lo, hi in zip(action.tolist(), self._low, self._high, strict=True):
+            for v, (lo, hi) in zip(values, self._bounds, strict=True):
                 if not -math.inf < v < math.inf:
                     break  # NaN or inf: the general path raises
                 if v < lo:
@@ -545,34 +556,40 @@ class TaskEnv(gym.Env):
 
     def step(self, action: Any):
         """Apply the device command for one control period."""
-        self._check_open("step")
+        if self._closed:
+            self._check_open("step")
         if self._state is None:
             raise EnvStateError(f"{self._name()}: call reset() (successfully) before step()")
         check = self._check
         if check.space is not self.action_space:  # replaced after construction
             check = self._check = ActionCheck(self.action_space)
         command, clipped = check(action)
-        state = self.world.apply(command)
-        self._state = state
-        result = self.task.update(state, clipped)
+        state = self._state = self.world.apply(command)
+        task = self.task
+        result = task.update(state, clipped)
         info = self._info(state, result.events, result.terms, clipped)
         if self.render_mode == "human":
             self.render()
-        return (self.task.observe(state), float(result.reward), bool(result.terminated),
-                False, info)
+        return (task.observe(state), float(result.reward), bool(result.terminated), False,
+                info)
 
     def _info(self, state: State, events: list[str], terms: dict[str, float],
               clipped: int) -> dict[str, Any]:
+        dofs = self.world.dofs
+        command = state.command
         info: dict[str, Any] = {
-            "q": self.world.dofs.normalize(state.q),
-            "qd": self.world.dofs.normalize_rate(state.qd),
+            "q": dofs.normalize(state.q),
+            "qd": dofs.normalize_rate(state.qd),
             "t": state.t,
-            "command": np.array(state.command, dtype=np.float64),
+            # a copy (float64): the same values as np.array(command, dtype=np.float64)
+            "command": (command.copy() if type(command) is np.ndarray
+                        and command.dtype == np.float64
+                        else np.array(command, dtype=np.float64)),
             "clipped": clipped,
             "events": events,
             "metrics": self.task.metrics(),
+            **terms,
         }
-        info.update(terms)
         info.update(self.task.info(state))
         return info
 

@@ -90,6 +90,13 @@ class InnerLoop:
         self.max_thrust, self.dt = max_thrust_n, dt
         self.scale = np.array([config.max_speed_x_m_s, config.max_speed_z_m_s,
                                config.max_rate_rad_s])
+        c = config
+        # the per-step constants, read once (the config is frozen): each is the value the
+        # expression it replaces gives, e.g. ``flip_thrust * mass * G`` left to right
+        self._k = (c.k_v_per_s, c.max_speed_x_m_s, c.max_speed_z_m_s, c.flip_protection,
+                   c.flip_zone_rad, c.flip_min_rate_rad_s, c.max_rate_rad_s, c.rate_deadband,
+                   c.max_tilt_rad, c.flip_thrust * mass_kg * G, mass_kg, inertia_kg_m2,
+                   c.k_p_per_s2, c.k_d_per_s, 2 * arm_m, max_thrust_n, dt)
         self.reset(0.0)
 
     def reset(self, pitch: float) -> None:
@@ -103,52 +110,58 @@ class InnerLoop:
         ``vel`` is ``(v_x, v_z)`` [m/s], ``pitch`` the unwrapped pitch [rad], ``rate`` its
         rate [rad/s].
         """
-        cfg = self.config
-        # float-scalar code throughout: a few numpy scalars cost more than the physics
         cx, cz, cw = (command.tolist() if isinstance(command, np.ndarray)
                       else [float(c) for c in command])
-        cx = _unit(cx)
-        cz = _unit(cz)
-        cw = _unit(cw)
-        ax = cfg.k_v_per_s * (cfg.max_speed_x_m_s * cx - float(vel[0]))
-        az = cfg.k_v_per_s * (cfg.max_speed_z_m_s * cz - float(vel[1]))
-        turns = round(pitch / (2 * math.pi))
-        tilt = pitch - 2 * math.pi * turns  # wrapped to (-pi, pi]
-        flipping = cfg.flip_protection and abs(tilt) > cfg.flip_zone_rad and \
-            abs(rate) > cfg.flip_min_rate_rad_s
+        return np.array(self.thrust_pair(cx, cz, cw, float(vel[0]), float(vel[1]),
+                                         pitch, rate))
+
+    def thrust_pair(self, cx: float, cz: float, cw: float, vx: float, vz: float,
+                    pitch: float, rate: float) -> tuple[float, float]:
+        """:meth:`thrusts` on floats: ``(left, right)`` [N] as a tuple (the per-step path).
+
+        Float-scalar code throughout (a few numpy scalars cost more than the physics);
+        ``min``/``max`` written as comparisons that return what the builtins return.
+        """
+        (kv, speed_x, speed_z, protect, zone, min_rate, max_rate, deadband, max_tilt,
+         flip_collective, mass, inertia, kp, kd, two_arm, top, dt) = self._k
+        cx = -1.0 if cx < -1.0 else (1.0 if cx > 1.0 else cx)
+        cz = -1.0 if cz < -1.0 else (1.0 if cz > 1.0 else cz)
+        cw = -1.0 if cw < -1.0 else (1.0 if cw > 1.0 else cw)
+        ax = kv * (speed_x * cx - vx)
+        az = kv * (speed_z * cz - vz)
+        turns = round(pitch / _TWO_PI)
+        tilt = pitch - _TWO_PI * turns  # wrapped to (-pi, pi]
+        abs_tilt = abs(tilt)
+        flipping = protect and abs_tilt > zone and abs(rate) > min_rate
         if flipping:  # carry the turn through the inverted half at full rate
-            rate_ref = math.copysign(cfg.max_rate_rad_s, rate)
-            self.pitch_ref = pitch + rate_ref * self.dt
-        elif abs(cw) > cfg.rate_deadband:  # acro: follow the commanded rate
-            rate_ref = cfg.max_rate_rad_s * cw
-            self.pitch_ref += rate_ref * self.dt
+            rate_ref = math.copysign(max_rate, rate)
+            ref = pitch + rate_ref * dt
+        elif abs(cw) > deadband:  # acro: follow the commanded rate
+            rate_ref = max_rate * cw
+            ref = self.pitch_ref + rate_ref * dt
             # keep the reference within reach (a blocked rotation must not wind up)
-            self.pitch_ref = _within(self.pitch_ref, pitch - 1.0, pitch + 1.0)
+            lo, hi = pitch - 1.0, pitch + 1.0
+            ref = lo if ref < lo else (hi if ref > hi else ref)
         else:
             rate_ref = 0.0
-            level = _within(math.atan2(ax, G + az), -cfg.max_tilt_rad, cfg.max_tilt_rad)
-            self.pitch_ref = level + 2 * math.pi * turns
-        if flipping or abs(tilt) > math.radians(75):
-            collective = cfg.flip_thrust * self.mass * G
+            level = math.atan2(ax, G + az)
+            level = -max_tilt if level < -max_tilt else (max_tilt if level > max_tilt
+                                                          else level)
+            ref = level + _TWO_PI * turns
+        self.pitch_ref = ref
+        if flipping or abs_tilt > _STEEP:
+            collective = flip_collective
         else:
-            collective = self.mass * (G + az) / max(math.cos(tilt), 0.26)
-        torque = self.inertia * (cfg.k_p_per_s2 * (self.pitch_ref - pitch)
-                                 + cfg.k_d_per_s * (rate_ref - rate))
+            cos = math.cos(tilt)
+            collective = mass * (G + az) / (0.26 if 0.26 > cos else cos)  # max(cos, 0.26)
+        torque = inertia * (kp * (ref - pitch) + kd * (rate_ref - rate))
         half = 0.5 * collective
-        diff = torque / (2 * self.arm)
-        top = self.max_thrust
-        return np.array([_within(half + diff, 0.0, top), _within(half - diff, 0.0, top)])
+        diff = torque / two_arm
+        left, right = half + diff, half - diff
+        return (0.0 if left < 0.0 else (top if left > top else left),
+                0.0 if right < 0.0 else (top if right > top else right))
 
 
-def _within(v: float, lo: float, hi: float) -> float:
-    """``min(max(v, lo), hi)`` for floats (NaN stays NaN), without the builtins' cost."""
-    if v < lo:
-        return lo
-    return hi if v > hi else v
-
-
-def _unit(v: float) -> float:
-    """``v`` clipped to [-1, 1]."""
-    if v < -1.0:
-        return -1.0
-    return 1.0 if v > 1.0 else v
+_TWO_PI = 2 * math.pi
+#: Tilt beyond which the collective is the flip thrust [rad].
+_STEEP = math.radians(75)

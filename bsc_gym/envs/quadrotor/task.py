@@ -29,6 +29,13 @@ OBS_HIGH = np.array([1.5] * 6 + [1.0, 1.0])
 _OBS_LOW, _OBS_HIGH = OBS_LOW.tolist(), OBS_HIGH.tolist()
 #: Named slices of the observation (published as ``env.observation_structure``).
 OBSERVATION_STRUCTURE = {"q": slice(0, 3), "qd": slice(3, 6), "pitch_sin_cos": slice(6, 8)}
+_N_WAYPOINTS = len(WAYPOINTS)
+_TWO_PI = 2 * math.pi
+#: Whole pitch turns the diamond asks for on arrival at each waypoint.
+_ARRIVAL_TURNS = tuple(round(p / _TWO_PI) for *_, p in WAYPOINTS)
+_UPRIGHT = math.radians(30)     #: a flip counts once back within this tilt [rad]
+_CRASH_TILT = math.radians(60)  #: touching the ground tilted beyond it is a crash [rad]
+_HALF_PI = math.pi / 2
 
 
 @dataclass(frozen=True)
@@ -180,24 +187,33 @@ class DiamondTask:
                         dtype=np.float32)
 
     def update(self, state: State, clipped: int) -> Step:
-        """Advance events and metrics over one control period."""
+        """Advance events and metrics over one control period.
+
+        Float-scalar code on locals (the same operations, in the same order, as the
+        direct reading of the rules; ``min``/``max`` as the comparisons they make).
+        """
         cfg, met = self.config, self.totals
         met.clipped_actions += clipped
         events: list[str] = []
-        pos = state.q.tolist()  # floats: the per-step tests below are scalar code
-        dist = self._distance(pos)
+        x, z, pitch = state.q.tolist()
+        points = self._points
+        px, pz = points[self.next]
+        dist = math.hypot(x - px, z - pz)
         progress = self._dist - dist
         reached = 0.0
         radius = cfg.capture_radius_m
-        after = (self.next + 1) % len(WAYPOINTS)
-        if not self._inside and dist > radius and self._distance(pos, after) <= radius:
-            # at the waypoint after the one sought: that one was missed
-            met.waypoint_errors_m.append(self._closest)
-            met.missed_waypoints += 1
-            events.append("waypoint_missed")
-            self.next, self._closest = after, math.inf
-            dist = self._distance(pos)
-        self._closest = min(self._closest, dist)
+        after = (self.next + 1) % _N_WAYPOINTS
+        if not self._inside and dist > radius:
+            px, pz = points[after]
+            dist_after = math.hypot(x - px, z - pz)
+            if dist_after <= radius:  # at the waypoint after the one sought: that one missed
+                met.waypoint_errors_m.append(self._closest)
+                met.missed_waypoints += 1
+                events.append("waypoint_missed")
+                self.next, self._closest = after, math.inf
+                dist = dist_after
+        closest = self._closest
+        self._closest = dist if dist < closest else closest  # min(closest, dist)
         if dist <= radius:
             if not self._inside:
                 events.append("waypoint")
@@ -212,31 +228,37 @@ class DiamondTask:
             met.waypoint_errors_m.append(self._closest)
             self._inside, self._closest = False, math.inf
             self.next = after
-            dist = self._distance(pos)
+            px, pz = points[after]
+            dist = math.hypot(x - px, z - pz)
         self._dist = dist
-        turns = self._turns_of(pos[2])
-        tilt = pos[2] - 2 * math.pi * turns
-        flipped = abs(turns - self._turns) if abs(tilt) < math.radians(30) else 0
+        turns = round(pitch / _TWO_PI)  # self._turns_of(pitch)
+        tilt = pitch - _TWO_PI * turns
+        abs_tilt = abs(tilt)
+        flipped = abs(turns - self._turns) if abs_tilt < _UPRIGHT else 0
         if flipped:  # back upright, a whole turn further (either way)
             events.extend(["flip_complete"] * flipped)
             met.flips_completed += flipped
             self._turns = turns
-        speed = math.hypot(*state.qd.tolist()[:2])
-        impact = max(speed, self._speed)  # the contact may have stopped it within the step
-        self._speed = speed
-        out = abs(pos[0]) > cfg.bounds_m[0] or pos[1] > cfg.bounds_m[1]
+        vx, vz, _ = state.qd.tolist()
+        speed = math.hypot(vx, vz)
+        previous = self._speed
+        impact = previous if previous > speed else speed  # max(speed, previous): the
+        self._speed = speed                               # contact may have stopped it
+        bounds = cfg.bounds_m
+        out = abs(x) > bounds[0] or z > bounds[1]
         hard = state.sensors["ground_contact"] and (impact > cfg.crash_speed_m_s or
-                                                    abs(tilt) > math.radians(60))
-        lost_low = pos[1] < 0.25 and abs(tilt) > math.pi / 2
+                                                    abs_tilt > _CRASH_TILT)
+        lost_low = z < 0.25 and abs_tilt > _HALF_PI
+        crashed = False
         if (hard or lost_low or out) and not self.crashed:
             events.append("crash")
             met.crashes += 1
-            self.crashed = True
+            self.crashed = crashed = True
         arrived = self.next if reached else None  # after a lap: 0, wp1
         terms = reward_terms(cfg, progress_m=progress, distance_m=dist, dt=self._dt,
-                             reached=reached, flipped=flipped, crashed="crash" in events,
+                             reached=reached, flipped=flipped, crashed=crashed,
                              arrival_turns_ok=arrived is not None and
-                             turns - self._turns0 == round(WAYPOINTS[arrived][3] / (2 * math.pi)))
+                             turns - self._turns0 == _ARRIVAL_TURNS[arrived])
         return Step(float(sum(terms.values())), terms, events, self.done)
 
     @property

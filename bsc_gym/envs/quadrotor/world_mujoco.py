@@ -106,17 +106,21 @@ class QuadrotorWorld(RendersOffscreen):
         d = self.data
         qpos, qvel = d.qpos, d.qvel
         qa, va = self._qadr, self._vadr
-        d.ctrl[:] = self.inner.thrusts(command, (qvel.item(va[0]), qvel.item(va[1])),
-                                       qpos.item(qa[2]), qvel.item(va[2]))
+        command = np.asarray(command, dtype=np.float64)
+        cx, cz, cw = command.tolist()
+        left, right = self.inner.thrust_pair(cx, cz, cw, qvel.item(va[0]), qvel.item(va[1]),
+                                             qpos.item(qa[2]), qvel.item(va[2]))
+        ctrl = d.ctrl
+        ctrl[0] = left
+        ctrl[1] = right
         mujoco.mj_step(self.model, d, nstep=self.frame_skip)
-        return self._state(np.asarray(command, dtype=np.float64))
+        return self._state(command)
 
     def _state(self, command: FloatArray) -> State:
         d = self.data
-        return State(t=float(d.time), q=d.qpos[self._qsel].copy(),
-                     qd=d.qvel[self._vsel].copy(), command=command,
-                     sensors={"ground_contact": touching(d, self._hull, self._ground),
-                              "thrust_n": d.act.copy()})
+        return State(d.time, d.qpos[self._qsel].copy(), d.qvel[self._vsel].copy(), command,
+                     {"ground_contact": touching(d, self._hull, self._ground),
+                      "thrust_n": d.act.copy()})
 
     def render(self, width: int, height: int, camera: str = "side",
                depth: bool = False) -> np.ndarray:

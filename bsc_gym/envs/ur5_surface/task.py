@@ -15,7 +15,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from ...validation import FloatArray, check_real, clip
+from ...validation import FloatArray, check_real
 from ..core import KINEMATICS, SCENE, DofSet, Plan, State, Step, World, option_count
 from .reward import SurfaceReward, check_reward
 from .surface import CylinderPatch, tool_pose
@@ -76,7 +76,9 @@ class Polyline:
     """A polyline's segments, prepared once: the per-step distance does only the rest.
 
     Same arithmetic as the direct loop (``ab = b - a``, ``|ab|``, the projection and
-    the distance), so the same floats.
+    the distance), so the same floats: the dot products stay numpy's (its summation, as
+    the direct loop has it), the element-wise steps between them are float-scalar code
+    (one IEEE operation per element, as numpy's).
     """
 
     def __init__(self, corners: FloatArray) -> None:
@@ -84,15 +86,17 @@ class Polyline:
         for a, b in zip(corners[:-1], corners[1:], strict=True):
             ab = b - a
             length = _norm(ab)
-            self.segments.append((a, ab, length, length * length))
+            self.segments.append((a, ab, length, length * length, *a.tolist(), *ab.tolist()))
 
     def distance(self, p: FloatArray) -> tuple[float, float]:
         """``(distance, arc position)`` of the 2-D point ``p`` from/along the polyline."""
         best, along, walked = math.inf, 0.0, 0.0
-        for a, ab, length, length_sq in self.segments:
+        p = np.asarray(p, dtype=np.float64)
+        p0, p1 = p.tolist()
+        for a, ab, length, length_sq, a0, a1, ab0, ab1 in self.segments:
             t = float((p - a) @ ab) / length_sq
             t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)  # min(max(t, 0), 1)
-            d = _norm(p - (a + t * ab))
+            d = _norm(np.array([p0 - (a0 + t * ab0), p1 - (a1 + t * ab1)]))
             if d < best:
                 best, along = d, walked + t * length
             walked += length
@@ -177,6 +181,7 @@ class SurfaceTask:
         """The world's joint normalization, its kinematics and its surface."""
         self.world = world
         self.dofs: DofSet = world.dofs
+        self._affine = self.dofs.affine()
         self.reset_episode(CylinderPatch(np.zeros(3), np.array([1.0, 0.0, 0.0]), 0.3), 0.0)
 
     def check_options(self, options: Mapping[str, Any]) -> dict[str, Any]:
@@ -194,6 +199,8 @@ class SurfaceTask:
     def reset_episode(self, surface: CylinderPatch, t0: float) -> None:
         """Clear the metrics for a new surface."""
         self.surface = surface
+        self._radius = surface.radius
+        self._side = surface.side.tolist()  # floats for the per-step normal
         self._coords_of: State | None = None
         self._coords_uvh = (0.0, 0.0, 0.0)
         self.totals = SurfaceMetrics()
@@ -225,9 +232,18 @@ class SurfaceTask:
     def observe(self, state: State) -> FloatArray:
         """``q, qd`` normalized, force / 20 N, tip position, tool axis (21 values, clipped)."""
         s = state.sensors
-        obs = np.concatenate([self.dofs.normalize(state.q), self.dofs.normalize_rate(state.qd),
-                              s["force"] / 20.0, s["tip"], s["R"][:, 2]])
-        return clip(obs, -OBS_BOUND, OBS_BOUND).astype(np.float32)  # np.clip's values
+        mid, half, rate = self._affine
+        R = s["R"]
+        # float-scalar code: per element the values of normalize / normalize_rate,
+        # concatenated, np.clip'ed to +-3 and cast (clip-then-cast equals cast-then-clip:
+        # +-3 is a float32); force / 20 stays numpy's (in the force's own dtype)
+        raw = [(a - m) / h for a, m, h in zip(state.q.tolist(), mid, half, strict=True)]
+        raw += [v / r for v, r in zip(state.qd.tolist(), rate, strict=True)]
+        raw += (s["force"] / 20.0).tolist()
+        raw += s["tip"].tolist()
+        raw += (R.item(0, 2), R.item(1, 2), R.item(2, 2))
+        return np.array([-OBS_BOUND if v < -OBS_BOUND else (OBS_BOUND if v > OBS_BOUND else v)
+                         for v in raw], dtype=np.float32)
 
     def update(self, state: State, clipped: int) -> Step:
         """Advance events and metrics over one control period."""
@@ -261,7 +277,12 @@ class SurfaceTask:
             self.trace.append((u, s))
             met.trace_points += 1
             met.deviation_sum_m += dist
-            n_in = -self.surface.normal(u, s)
+            # -surface.normal(u, s) = -(cos(phi) up + sin(phi) side), element by element
+            phi = s / self._radius
+            c, sn = math.cos(phi), math.sin(phi)
+            side0, side1, side2 = self._side
+            n_in = np.array([-(c * 0.0 + sn * side0), -(c * 0.0 + sn * side1),
+                             -(c * 1.0 + sn * side2)])
             cos = float(state.sensors["R"][:, 2] @ n_in)
             cos = -1.0 if cos < -1.0 else (1.0 if cos > 1.0 else cos)  # np.clip to [-1, 1]
             met.normal_error_sum_deg += math.degrees(math.acos(cos))

@@ -18,6 +18,9 @@ from .surface import CylinderPatch, SurfaceConfig, tool_pose
 
 ASSET = pathlib.Path(__file__).parent / "assets" / "ur5_surface.xml"
 _GRAVITY = np.array([0.0, 0.0, -9.81])
+_G_Z = float(_GRAVITY[2])
+#: Control steps of force noise drawn at a time (:meth:`UR5Arm._force_noise`).
+_NOISE_BLOCK = 256
 JOINTS = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
 #: Joint limits that normalize ``q`` [rad] (UR5: +-360 deg, the elbow +-180 deg here).
 JOINT_LIMITS = ((-2 * math.pi, 2 * math.pi),) * 2 + ((-math.pi, math.pi),) + \
@@ -89,21 +92,54 @@ class UR5Arm(ArmWorld):
         self._flange = model.site("flange").id
         self._force_adr = int(model.sensor_adr[model.sensor("ft_force").id])
         self._torque_adr = int(model.sensor_adr[model.sensor("ft_torque").id])
+        self._noise_rng: Any = None  # the rng of the force-noise block (_force_noise)
+        self._noise: list[float] = []
+        self._noise_at = 0
 
     def _arm_state(self, command: FloatArray, **sensors: Any) -> State:
+        """The arm's state: joints, the F/T sensor's force and torque, the tool pose.
+
+        Float-scalar code on MuJoCo's values, with numpy's very operations per element:
+        ``tip = p + tool_m R[:, 2]``; ``g_b = R^T g`` is ``R[2, i] g_z`` (the other
+        terms of numpy's product are exact zeros); ``force = (f + m g_b) + noise``.
+        """
         d = self.data
         q = d.qpos[self._qsel].copy()  # a slice when the joints are consecutive
         # the tool pose from the joints: MuJoCo's kinematics of the same chain (it equals
         # self.chain.fk(q) to 1e-9, tested) and faster than the PoE product in Python
-        R = d.site_xmat[self._flange].reshape(3, 3).copy()
-        tip = d.site_xpos[self._flange] + self.tool_m * R[:, 2]
-        g_b = R.T @ _GRAVITY
-        raw_f = d.sensordata[self._force_adr:self._force_adr + 3]
-        force = raw_f + self.payload_kg * g_b  # parent-on-child force, weight removed
-        force = force + self._rng.normal(0.0, self.config.force_noise_n, 3)
-        torque = d.sensordata[self._torque_adr:self._torque_adr + 3].copy()
-        return State(t=float(d.time), q=q, qd=d.qvel[self._vsel].copy(), command=command,
-                     sensors={"force": force, "torque": torque, "tip": tip, "R": R, **sensors})
+        xmat = d.site_xmat[self._flange]
+        _, _, r02, _, _, r12, r20, r21, r22 = xmat.tolist()
+        px, py, pz = d.site_xpos[self._flange].tolist()
+        t = self.tool_m
+        adr = self._force_adr
+        f0, f1, f2 = d.sensordata[adr:adr + 3].tolist()
+        m = self.payload_kg
+        n0, n1, n2 = self._force_noise()
+        force = np.array([f0 + m * (r20 * _G_Z) + n0, f1 + m * (r21 * _G_Z) + n1,
+                          f2 + m * (r22 * _G_Z) + n2])  # parent-on-child, weight removed
+        adr = self._torque_adr
+        return State(d.time, q, d.qvel[self._vsel].copy(), command,
+                     {"force": force, "torque": d.sensordata[adr:adr + 3].copy(),
+                      "tip": np.array([px + t * r02, py + t * r12, pz + t * r22]),
+                      "R": xmat.reshape(3, 3).copy(), **sensors})
+
+    def _force_noise(self) -> tuple[float, float, float]:
+        """The next 3 values of ``rng.normal(0, force_noise_n, 3)`` of the world's rng.
+
+        Drawn :data:`_NOISE_BLOCK` steps at a time (``normal`` is ``0 + sd * z`` of the
+        standard normal stream, so a block holds the values of the per-step draws in
+        their order); a new rng (a reset) starts a new block. The force noise is the
+        only per-step draw from the world's rng.
+        """
+        if self._noise_rng is not self._rng or self._noise_at >= len(self._noise):
+            if self._noise_rng is not self._rng:
+                self._noise_rng = self._rng
+            z = self._rng.standard_normal(3 * _NOISE_BLOCK)
+            self._noise = (0.0 + self.config.force_noise_n * z).tolist()
+            self._noise_at = 0
+        k = self._noise_at
+        self._noise_at = k + 3
+        return self._noise[k], self._noise[k + 1], self._noise[k + 2]
 
 
 class UR5SurfaceWorld(UR5Arm):
@@ -184,5 +220,5 @@ class UR5SurfaceWorld(UR5Arm):
         d = self.data
         return self._arm_state(command,
                                in_contact=touching(d, self._tip_geom, self._surface_geom),
-                               tip_compression_m=-float(d.qpos[self._spring]),
+                               tip_compression_m=-d.qpos.item(self._spring),
                                tip_true=d.site_xpos[self._tip_site].copy())
