@@ -130,9 +130,18 @@ class CopilotAssist(gym.Wrapper):
 
 def training_population(task: str, dt: float, n: int = 8,
                         seed: int = TRAINING_POPULATION_SEED) -> list[Any]:
-    """The surrogates a copilot trains against: ``n`` surrogate novices of ``seed``."""
-    from .surrogate import surrogate_population
+    """Who a copilot of ``task`` trains against: ``n`` novices of population ``seed``.
 
+    Surrogate novices, or the task's scripted novices where its ``RLTask`` says so
+    (:data:`.tasks.TASKS`, ``copilot_operators``, with the reason).
+    """
+    from ..human_models.spec import OperatorSpec
+    from .surrogate import surrogate_population
+    from .tasks import rl_task
+
+    if rl_task(task).copilot_operators == "scripted":
+        return [OperatorSpec(population_seed=seed, index=i, task=task).build(dt)
+                for i in range(n)]
     return surrogate_population(n, seed, task=task, dt=dt)
 
 
@@ -187,9 +196,9 @@ def train_copilot(task: str, kind: str, steps: int, out: pathlib.Path, *,
     from .train import train
 
     t = rl_task(task)
-    hyper = dict(t.hyper) if t.algo == "PPO" else {
-        "n_steps": 512, "batch_size": 256, "policy_kwargs": {"net_arch": [64, 64],
-                                                              "log_std_init": -1.0}}
+    if t.copilot_hyper is None and t.algo != "PPO":
+        raise ConfigError(f"task {task!r}: its RLTask names no PPO settings for copilots")
+    hyper = dict(t.copilot_hyper if t.copilot_hyper is not None else t.hyper)
     make = copilot_env_factory(task, kind, n=population)
     out = pathlib.Path(out)
     init = None

@@ -8,11 +8,19 @@ settings and the reasons for them:
   parallel steps is the robust default on 2 cores, and SAC's per-step gradient updates
   cost more than the env step (~0.1 ms) many times over. Episodes of 15 s (1,500 steps at
   100 Hz, one lap of a skilled pilot takes ~10 s).
-- ``excavator``: SAC. Its control period is 50 ms (20 Hz), so a lap is a few hundred
+- ``excavator``: SAC for an expert. Its control period is 50 ms (20 Hz), so a lap is a few hundred
   steps and samples are dear relative to the update; the off-policy replay reuses each
   one. Episodes of 60 s (1,200 steps; a skilled operator loads about 4 buckets).
 
 Both train on the ``"dense"`` reward of their task (``task={"reward": "dense"}``).
+
+Who a copilot trains against (``copilot_operators``): on the quadrotor the surrogate
+novices (the shipped behaviour clone through motor filters, :mod:`.surrogate`); on the
+excavator the task's scripted novices (the workspace operators) of a training
+population seed, because its behaviour clone does not dig: with or without DAgger it
+stood still on every calibration seed (0 cycles in 180 s against the skilled
+demonstrator's 3; ``benchmarks/calibrate_surrogates.py --task excavator``), so a
+copilot trained against it would learn to assist a machine that stands still.
 """
 
 from __future__ import annotations
@@ -36,6 +44,10 @@ class RLTask:
         n_envs: parallel envs (``DummyVecEnv``: on 2 cores the synchronous vector env
             is the faster one, FACTS.md).
         dagger_rounds: DAgger rounds of the task's behaviour clone (:func:`.bc.dagger`).
+        copilot_operators: ``"surrogate"`` (surrogate novices) or ``"scripted"`` (the
+            task's scripted novices): the population a copilot trains against.
+        copilot_hyper: PPO's arguments for the task's copilots (default: ``hyper`` when
+            ``algo`` is PPO).
     """
 
     task: str
@@ -45,6 +57,13 @@ class RLTask:
     hyper: dict[str, Any] = field(default_factory=dict)
     n_envs: int = 4
     dagger_rounds: int = 0
+    copilot_operators: str = "surrogate"
+    copilot_hyper: dict[str, Any] | None = None
+
+    def __post_init__(self) -> None:
+        if self.copilot_operators not in ("surrogate", "scripted"):
+            raise ConfigError(f"copilot_operators: expected 'surrogate' or 'scripted', "
+                              f"got {self.copilot_operators!r}")
 
     def make_kwargs(self) -> dict[str, Any]:
         """``gym.make`` arguments: the dense reward and the training episode length."""
@@ -60,7 +79,13 @@ TASKS: dict[str, RLTask] = {
         "excavator", "bsc/ExcavatorTrenchLoad-v1", 1200, "SAC",
         {"learning_starts": 1000, "batch_size": 256, "learning_rate": 3e-4, "gamma": 0.99,
          "train_freq": 4, "gradient_steps": 1, "policy_kwargs": {"net_arch": [64, 64]}},
-        n_envs=2, dagger_rounds=4),
+        n_envs=2, dagger_rounds=4, copilot_operators="scripted",
+        # Copilots: PPO (as on the quadrotor; an additive copilot's exploration must stay
+        # small, log_std -1); gamma 0.995 at 20 Hz is a 10 s horizon, about one dig or
+        # one swing (0.99 would be 5 s of a 57 s novice cycle), rollouts of 2 x 1024.
+        copilot_hyper={"n_steps": 1024, "batch_size": 256, "learning_rate": 3e-4,
+                       "gamma": 0.995, "ent_coef": 0.0,
+                       "policy_kwargs": {"net_arch": [64, 64], "log_std_init": -1.0}}),
 }
 
 

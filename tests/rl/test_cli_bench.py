@@ -1,4 +1,4 @@
-"""``bsc-gym train`` and ``bsc-gym bench copilot-vs-bsc`` from the command line."""
+"""``bsc-gym train`` and ``bsc-gym bench copilot-vs-bsc[-quadrotor]`` from the command line."""
 
 from __future__ import annotations
 
@@ -27,9 +27,10 @@ def test_train_bad_task_is_a_usage_error(tmp_path):
 
 
 @pytest.mark.slow
-def test_bench_copilot_vs_bsc_smoke(tmp_path):
-    """One operator per group, one lap: every condition runs as a stored run; resumes."""
-    args = ["bench", "copilot-vs-bsc", "--operators", "1", "--cycles", "1", "--out",
+@pytest.mark.parametrize("name", ["copilot-vs-bsc", "copilot-vs-bsc-quadrotor"])
+def test_bench_copilot_vs_bsc_smoke(tmp_path, name):
+    """One operator per group, one cycle: every condition runs as a stored run; resumes."""
+    args = ["bench", name, "--operators", "1", "--cycles", "1", "--out",
             str(tmp_path / "b"), "--backend", "sequential", "--quiet"]
     assert main(args) == 0
     per_op = pd.read_csv(tmp_path / "b" / "per_operator.csv")

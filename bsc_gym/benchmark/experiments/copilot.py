@@ -1,28 +1,32 @@
 """``bsc-gym bench copilot-vs-bsc``: learned copilots against BSC on held-out operators.
 
-On the quadrotor's diamond (one of the four uses of the design card: RL operator
-surrogates and learned copilots, issue #16): each held-out operator flies unassisted
-(``manual``), with BSC over the subgoals learned from the hand-held demonstration (as
-``bsc-gym bench quadrotor``), and with each shipped copilot (``copilot-residual``,
-``copilot-reddy``; :mod:`bsc_gym.rl.copilot`). The copilots were trained against 8
-surrogate novices of population seed
-:data:`~bsc_gym.rl.copilot.TRAINING_POPULATION_SEED`; every operator here is held out:
+One of the four uses of the design card (RL operator surrogates and learned copilots,
+issue #16). Each held-out operator works unassisted (``manual``), with BSC over the
+subgoals learned from a demonstration (as the task's own BSC benchmark), and with each
+shipped copilot of the task (``copilot-residual``, ``copilot-reddy``;
+:mod:`bsc_gym.rl.copilot`), every condition from the same env seed (paired). The
+copilots were trained against the population
+:data:`~bsc_gym.rl.copilot.TRAINING_POPULATION_SEED` of the task's training operators
+(:func:`~bsc_gym.rl.copilot.training_population`); every operator here is held out:
+other seeds of that kind, and kinds the copilots never saw.
 
-- ``scripted novices``: the scripted novice population of the evaluation seed (a kind of
-  operator the copilots never saw);
-- ``surrogate novices``: surrogate novices of the evaluation population seed (the
-  training type, unseen seeds);
-- ``surrogate laggy`` / ``surrogate noisy``: Reddy et al.'s laggy (p = 0.8) and noisy
-  (p = 0.3) pilots on the same policy (types the copilots were not trained with).
-
-Every condition of one operator flies from the same env seed (paired). Paired statistics
-(manual -> each assistance, and BSC -> each copilot) per group, as the other reports.
-Every flight is a stored run (``runs/``: resumable, verified; a copilot run's id hashes
-the policy file), summarised in ``per_operator.csv``.
+What is task-specific (the env, the groups, the metrics, the BSC model, the episode)
+is a :class:`CopilotBench`, defined next to each task's other experiments:
+:data:`~.excavator.COPILOT_BENCH` (``copilot-vs-bsc``, the issue's main case) and
+:data:`~.quadrotor.COPILOT_BENCH` (``copilot-vs-bsc-quadrotor``). Paired statistics
+(manual -> each assistance, and BSC -> each copilot) per group, as the other reports, and
+how each copilot's effect over manual varies with the operators' traits. Every run is a
+stored run (``runs/``: resumable, verified; a copilot run's id hashes the policy file),
+summarised in ``per_operator.csv``.
 """
 
 from __future__ import annotations
 
+import json
+import math
+import pathlib
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import pandas as pd
@@ -31,109 +35,189 @@ from ...human_models.spec import OperatorSpec
 from ..protocol import COPILOT_CONDITIONS, RunSpec
 from ..report import fmt, stats_lines, write_report
 from ..runs import Options, defaults, run_specs
-from .quadrotor import ENV_ID, WHOLE_TURNS, handheld_model, per_operator
 
-TASK = "quadrotor"
 CONDITIONS = ("manual", "bsc", *COPILOT_CONDITIONS)
-#: Operator groups: (name, spec of member i given the evaluation population seed).
-GROUPS: tuple[tuple[str, Any], ...] = (
-    ("scripted novices", lambda seed, i: OperatorSpec(population_seed=seed, index=i,
-                                                      task=TASK)),
-    ("surrogate novices", lambda seed, i: OperatorSpec(population_seed=seed, index=i,
-                                                       task=TASK, family="surrogate")),
-    ("surrogate laggy", lambda seed, i: OperatorSpec(preset="surrogate-laggy", task=TASK,
-                                                     family="surrogate")),
-    ("surrogate noisy", lambda seed, i: OperatorSpec(preset="surrogate-noisy", task=TASK,
-                                                     family="surrogate")),
-)
-METRICS = (("laps", "laps flown"), ("crashed", "crashed (0/1)"),
-           ("waypoint_error_m", "waypoint error [m]"), ("lap_time_s", "lap time [s]"))
-#: Episode limit per requested lap [steps of 10 ms], as ``bench quadrotor``.
-STEPS_PER_LAP = 4000
 
 
-def flight_specs(opts: Options, model_path: Any) -> list[RunSpec]:
+@dataclass(frozen=True)
+class CopilotBench:
+    """One task's copilot-vs-BSC benchmark.
+
+    Attributes:
+        name: the experiment's name (``bsc-gym bench NAME``).
+        task: the task bundle (whose shipped copilots run).
+        env_id: the env every condition runs on.
+        groups: ``(name, spec)`` per operator group; ``spec(population_seed, i)`` is member
+            ``i``'s :class:`OperatorSpec`.
+        metrics: paired metrics, ``(column, label)``.
+        table: the summary table's columns, ``(column, header, scale, digits)``.
+        better: the column a copilot must raise to beat BSC, and ``worse``: the column
+            it must not raise (the verdict's two criteria).
+        bsc_model: ``opts -> path`` of the learned subgoal model BSC runs on.
+        per_operator: the task's per-operator table of run rows.
+        run_fields: ``opts -> RunSpec`` fields of every run (cycles, episode limit,
+            controller).
+        setting: ``opts -> `` the report's first paragraph (task, episode, operators).
+        size: default ``(operators per group, cycles)``.
+        seed_offset: env seeds start at ``seed_base + seed_offset``.
+        traits: operator traits whose relation to the copilot effect is reported.
+    """
+
+    name: str
+    task: str
+    env_id: str
+    groups: tuple[tuple[str, Callable[[int, int], OperatorSpec]], ...]
+    metrics: tuple[tuple[str, str], ...]
+    table: tuple[tuple[str, str, float, int], ...]
+    better: str
+    worse: str
+    bsc_model: Callable[[Options], Any]
+    per_operator: Callable[[pd.DataFrame], pd.DataFrame]
+    run_fields: Callable[[Options], dict[str, Any]]
+    setting: Callable[[Options], str]
+    size: tuple[int, int] = (8, 1)
+    seed_offset: int = 7000
+    traits: tuple[str, ...] = ()
+
+
+def run_list(bench: CopilotBench, opts: Options, model_path: Any) -> list[RunSpec]:
     """Every held-out operator of every group under every condition, paired by env seed.
 
-    ``stage`` names the group and the member (``"surrogate laggy|03"``): a preset group's
-    members are one operator flown from different env seeds.
+    ``stage`` names the group and the member (``"laggy|03"``): a preset group's members
+    are one operator from different env seeds.
     """
     from ...rl.pretrained import copilot_path
 
     paths = {"manual": None, "bsc": str(model_path),
-             **{c: str(copilot_path(TASK, c.removeprefix("copilot-")))
-                for c in CONDITIONS[2:]}}
+             **{c: str(copilot_path(bench.task, c.removeprefix("copilot-")))
+                for c in COPILOT_CONDITIONS}}
+    fields = bench.run_fields(opts)
     specs = []
-    for g, (group, make_spec) in enumerate(GROUPS):
+    for g, (group, make_spec) in enumerate(bench.groups):
         for i in range(opts.n_operators):
             for cond in CONDITIONS:
                 specs.append(RunSpec(
-                    experiment="copilot-vs-bsc", condition=cond, stage=f"{group}|{i:02d}",
+                    experiment=bench.name, condition=cond, stage=f"{group}|{i:02d}",
                     operator=make_spec(opts.population_seed, i),
-                    seed=opts.seed_base + 7000 + 100 * g + i, cycles=opts.n_cycles,
-                    env_id=ENV_ID, model_path=paths[cond],
-                    controller=(("whole_turns", WHOLE_TURNS),),
-                    max_episode_steps=STEPS_PER_LAP * opts.n_cycles))
+                    seed=opts.seed_base + bench.seed_offset + 100 * g + i,
+                    env_id=bench.env_id, model_path=paths[cond], **fields))
     return specs
 
 
-def flights(rows: pd.DataFrame) -> pd.DataFrame:
-    """One row per flight: group, operator (group member), condition and its metrics."""
+def per_run(bench: CopilotBench, rows: pd.DataFrame) -> pd.DataFrame:
+    """One row per run: group, operator (group member), condition, traits and metrics."""
     rows = rows.assign(member=rows["operator_id"], operator_id=rows["stage"])
-    per = per_operator(rows)
+    per = bench.per_operator(rows)
     first = rows.drop_duplicates(["condition", "operator_id"])[
-        ["condition", "operator_id", "member", "seed"]]
+        ["condition", "operator_id", "member", "seed", "traits_json"]]
     per = per.merge(first, on=["condition", "operator_id"])
     per["group"] = per["operator_id"].str.split("|").str[0]
-    per["crashed"] = per["crashed"].astype(float)
+    for trait in bench.traits:
+        per[trait] = [_trait(t, trait) for t in per["traits_json"]]
+    per = per.drop(columns="traits_json")
     order = {c: k for k, c in enumerate(CONDITIONS)}
-    groups = {g: k for k, (g, _) in enumerate(GROUPS)}
+    groups = {g: k for k, (g, _) in enumerate(bench.groups)}
     return per.sort_values(["group", "operator_id", "condition"],
                            key=lambda c: c.map(groups) if c.name == "group" else
                            c.map(order) if c.name == "condition" else c).reset_index(drop=True)
 
 
-def copilot_vs_bsc(opts: Options) -> Any:
-    """Manual vs BSC vs learned copilots on the quadrotor, on held-out operators."""
-    opts = defaults(opts, 8, 1)
-    _, model_path = handheld_model(opts)
-    per_op = flights(run_specs(opts, flight_specs(opts, model_path)))
-    per_op.to_csv(opts.out / "per_operator.csv", index=False)
-    means = per_op.groupby(["group", "condition"], sort=False)[
-        ["laps", "crashed", "waypoint_error_m", "lap_time_s"]].mean().reset_index()
+def _trait(traits_json: str, name: str) -> float:
+    value = json.loads(traits_json).get(name)
+    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) \
+        else math.nan
+
+
+def trait_lines(bench: CopilotBench, per: pd.DataFrame, group: str) -> list[str]:
+    """How each assistance's effect over manual on ``bench.better`` varies with traits.
+
+    Spearman's rho of the paired difference (assisted - manual) against each trait that
+    varies within the group, with its p-value (scipy), per assistance.
+    """
+    from scipy.stats import spearmanr
+
+    sub = per[per["group"] == group]
+    wide = sub.pivot(index="operator_id", columns="condition", values=bench.better)
+    traits = sub.drop_duplicates("operator_id").set_index("operator_id")
+    lines = []
+    for trait in bench.traits:
+        x = traits[trait].reindex(wide.index)
+        if x.isna().any() or x.nunique() < 3:
+            continue
+        cells = []
+        for cond in CONDITIONS[1:]:
+            if cond not in wide or "manual" not in wide:
+                continue
+            d = wide[cond] - wide["manual"]
+            ok = d.notna()
+            if ok.sum() < 4:
+                continue
+            rho, p = spearmanr(x[ok], d[ok])
+            cells.append(f"{cond} rho {fmt(float(rho))} (p {float(p):.2g})")
+        if cells:
+            lines.append(f"- {trait} (range {fmt(float(x.min()))} to "
+                         f"{fmt(float(x.max()))}): " + "; ".join(cells))
+    if not lines:
+        return []
+    return [f"How the effect on {bench.better} (assisted - manual) varies with the "
+            "operator's traits (Spearman, per operator):", ""] + lines + [""]
+
+
+def copilot_bench(bench: CopilotBench, opts: Options) -> pathlib.Path:
+    """Run ``bench``: manual vs BSC vs the task's copilots, on held-out operators."""
+    opts = defaults(opts, *bench.size)
+    model_path = bench.bsc_model(opts)
+    per = per_run(bench, run_specs(opts, run_list(bench, opts, model_path)))
+    per.to_csv(opts.out / "per_operator.csv", index=False)
+    cols = [c for c, *_ in bench.table]
+    means = per.groupby(["group", "condition"], sort=False)[cols].mean().reset_index()
     means.to_csv(opts.out / "summary.csv", index=False)
-    lines = ["# copilot-vs-bsc: learned copilots and BSC on held-out operators", "",
-             f"Quadrotor diamond, {opts.n_cycles} lap(s) per run (episode limit "
-             f"{STEPS_PER_LAP * opts.n_cycles / 100:.0f} s), {opts.n_operators} operators "
-             f"per group, evaluation population seed {opts.population_seed}, env seeds from "
-             f"{opts.seed_base + 7000}. Copilots: the shipped ones "
+    lines = [f"# {bench.name}: learned copilots and BSC on held-out operators", "",
+             bench.setting(opts) + f" {opts.n_operators} operators per group, evaluation "
+             f"population seed {opts.population_seed}, env seeds from "
+             f"{opts.seed_base + bench.seed_offset}. Copilots: the shipped ones "
              "(`bsc_gym/rl/pretrained/MANIFEST.json` gives their training commands), "
-             "trained against surrogate novices of population seed 1100 only.", "",
-             "| group | condition | laps flown | crashed | waypoint error [m] | lap time [s] |",
-             "|---|---|---|---|---|---|"]
+             "trained against the training population (seed 1100) only.", "",
+             "| group | condition | " + " | ".join(h for _, h, *_ in bench.table) + " |",
+             "|---|---|" + "---|" * len(bench.table)]
     for _, r in means.iterrows():
-        lines.append(f"| {r['group']} | {r['condition']} | {fmt(r['laps'])} | "
-                     f"{fmt(100 * r['crashed'], 0)} % | {fmt(r['waypoint_error_m'], 3)} | "
-                     f"{fmt(r['lap_time_s'])} |")
+        cells = [fmt(scale * r[c], digits) for c, _, scale, digits in bench.table]
+        lines.append(f"| {r['group']} | {r['condition']} | " + " | ".join(cells) + " |")
     verdict = []
-    for group, _ in GROUPS:
-        sub = per_op[per_op["group"] == group]
+    for group, _ in bench.groups:
+        sub = per[per["group"] == group]
         lines += ["", f"## {group}", ""]
         for a, b in [("manual", c) for c in CONDITIONS[1:]] + [("bsc", c)
                                                                for c in CONDITIONS[2:]]:
             lines += [f"{a} -> {b}:", ""]
-            lines += stats_lines(sub, a, b, METRICS, record=opts, scope=group) + [""]
+            lines += stats_lines(sub, a, b, bench.metrics, record=opts, scope=group) + [""]
+        lines += trait_lines(bench, per, group)
         for cond in CONDITIONS[2:]:
             c, bsc = sub[sub["condition"] == cond], sub[sub["condition"] == "bsc"]
-            laps_c, laps_b = float(c["laps"].mean()), float(bsc["laps"].mean())
-            crash_c, crash_b = float(c["crashed"].mean()), float(bsc["crashed"].mean())
-            word = "beats" if laps_c > laps_b and crash_c <= crash_b else \
-                "does not beat"
-            verdict.append(f"- {group}: {cond} {word} BSC (laps {fmt(laps_c)} vs "
-                           f"{fmt(laps_b)}, crashed {fmt(100 * crash_c, 0)} % vs "
-                           f"{fmt(100 * crash_b, 0)} %).")
+            up_c, up_b = float(c[bench.better].mean()), float(bsc[bench.better].mean())
+            dn_c, dn_b = float(c[bench.worse].mean()), float(bsc[bench.worse].mean())
+            word = "beats" if up_c > up_b and not dn_c > dn_b else "does not beat"
+            verdict.append(f"- {group}: {cond} {word} BSC ({bench.better} {fmt(up_c)} vs "
+                           f"{fmt(up_b)}, {bench.worse} {fmt(dn_c)} vs {fmt(dn_b)}).")
     lines += ["## Where a copilot beats BSC and where it fails", "",
-              "By the group means (laps flown higher and crashes no more frequent; the "
+              f"By the group means ({bench.better} higher and {bench.worse} no higher; the "
               "paired tests above say whether a difference is more than noise):", ""]
     lines += verdict + [""]
     return write_report(opts, lines)
+
+
+def excavator(opts: Options) -> pathlib.Path:
+    """``bsc-gym bench copilot-vs-bsc``: the excavator (:data:`.excavator.COPILOT_BENCH`)."""
+    from .excavator import COPILOT_BENCH
+
+    return copilot_bench(COPILOT_BENCH, opts)
+
+
+def quadrotor(opts: Options) -> pathlib.Path:
+    """``bsc-gym bench copilot-vs-bsc-quadrotor`` (:data:`.quadrotor.COPILOT_BENCH`)."""
+    from .quadrotor import COPILOT_BENCH
+
+    return copilot_bench(COPILOT_BENCH, opts)
+
+
+__all__ = ["CONDITIONS", "CopilotBench", "copilot_bench", "excavator", "quadrotor"]

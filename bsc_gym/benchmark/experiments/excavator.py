@@ -698,3 +698,82 @@ def conflict(opts: Options) -> pathlib.Path:
     return write_report(opts, lines)
 
 
+
+
+# ------------------------------------------------------------------ copilot-vs-bsc
+#: The copilots' env: the machine that slows under load, on which they were trained
+#: (:data:`bsc_gym.rl.tasks.TASKS`); BSC runs on the same id, over subgoals learned from
+#: a skilled demonstration on it.
+COPILOT_ENV_ID = "bsc/ExcavatorTrenchLoad-v1"
+#: Episode limit per requested cycle: a workspace novice's manual cycle on v1 takes
+#: about 57 s on the calibration seeds, so a minute per cycle; every condition is
+#: measured over the whole episode (sand per minute of it), so a condition that stalls
+#: counts instead of dropping out.
+COPILOT_S_PER_CYCLE = 60.0
+
+
+def copilot_bsc_model(opts: Options) -> pathlib.Path:
+    """BSC's model for the copilot benchmark: learned from a demonstration on v1."""
+    return learned_model(dataclasses.replace(opts, env_id=COPILOT_ENV_ID), "copilot-bsc")
+
+
+def copilot_per_operator(rows: pd.DataFrame) -> pd.DataFrame:
+    """One row per (condition, operator): over the whole episode, not only whole cycles.
+
+    ``sand_lb_per_min``: sand in the truck at the end over the episode's minutes;
+    ``cycles``: cycles completed; ``cycle_time_s``: their mean (NaN without one);
+    ``lost_kg``: sand lost outside trench and truck.
+    """
+    from ..protocol import LB_PER_KG
+
+    g = rows.groupby(["condition", "operator_id"])
+    out = g.agg(truck_kg=("truck_load_kg", "first"), episode_time_s=("episode_time_s", "first"),
+                cycles=("completed_cycles", "first"), lost_kg=("lost_kg", "first"),
+                mean_authority=("mean_authority", "first")).reset_index()
+    out["sand_lb_per_min"] = out["truck_kg"] * LB_PER_KG / (out["episode_time_s"] / 60.0)
+    done = rows[rows["cycle"] > 0].groupby(["condition", "operator_id"]).agg(
+        cycle_time_s=("cycle_time_s", "mean")).reset_index()
+    return out.merge(done, on=["condition", "operator_id"], how="left")
+
+
+def _copilot_fields(opts: Options) -> dict[str, Any]:
+    steps = int(round(COPILOT_S_PER_CYCLE * opts.n_cycles / 0.05))
+    return {"cycles": opts.n_cycles, "max_episode_steps": steps}
+
+
+def _copilot_setting(opts: Options) -> str:
+    return (f"Excavator trench-and-load on `{COPILOT_ENV_ID}`, {opts.n_cycles} cycle(s) "
+            f"requested per run, episode limit {COPILOT_S_PER_CYCLE * opts.n_cycles:.0f} s; "
+            "sand per minute over the whole episode. BSC: subgoals learned from the "
+            "skilled workspace operator's demonstration on the same id.")
+
+
+def _copilot_bench() -> Any:
+    from .copilot import CopilotBench
+
+    def novice(family: str) -> Any:
+        return lambda seed, i: OperatorSpec(population_seed=seed, index=i, family=family)
+
+    def pilot(preset: str) -> Any:
+        return lambda seed, i: OperatorSpec(preset=preset)
+
+    return CopilotBench(
+        name="copilot-vs-bsc", task="excavator", env_id=COPILOT_ENV_ID,
+        groups=(("workspace novices", novice("")),
+                ("plan-following novices", novice("plan-following")),
+                ("laggy skilled", pilot("laggy")), ("noisy skilled", pilot("noisy"))),
+        metrics=(("sand_lb_per_min", "sand [lb/min]"), ("cycles", "cycles"),
+                 ("cycle_time_s", "cycle time [s]"), ("lost_kg", "lost [kg]")),
+        table=(("sand_lb_per_min", "sand [lb/min]", 1.0, 2), ("cycles", "cycles", 1.0, 2),
+               ("cycle_time_s", "cycle time [s]", 1.0, 1), ("lost_kg", "lost [kg]", 1.0, 3)),
+        better="sand_lb_per_min", worse="lost_kg", bsc_model=copilot_bsc_model,
+        per_operator=copilot_per_operator, run_fields=_copilot_fields,
+        setting=_copilot_setting, size=(8, 3),
+        traits=("reaction_delay_s", "refractory_s", "motor_noise", "model_accuracy"))
+
+
+#: The excavator's copilot-vs-BSC benchmark (:mod:`.copilot`): workspace novices of the
+#: evaluation seed (the training kind, unseen people), plan-following novices (a kind
+#: the copilots never saw) and the skilled workspace operator degraded as Reddy et al.'s
+#: laggy and noisy pilots (kinds never seen).
+COPILOT_BENCH = _copilot_bench()

@@ -300,3 +300,53 @@ def quadrotor(opts: Options) -> pathlib.Path:
                         demonstration=f"a {DEMO_LAPS}-lap hand-held demonstration",
                         learning=LEARNING, config=config)
     return write_report(opts, lines)
+
+
+# ------------------------------------------------------------------ copilot-vs-bsc
+#: Episode limit per requested lap [steps of 10 ms] of the copilot benchmark.
+COPILOT_STEPS_PER_LAP = 4000
+
+
+def copilot_per_operator(rows: pd.DataFrame) -> pd.DataFrame:
+    """:func:`per_operator` with ``crashed`` as 0/1 (group means are crash rates)."""
+    out = per_operator(rows)
+    out["crashed"] = out["crashed"].astype(float)
+    return out
+
+
+def _copilot_bench() -> Any:
+    from ...human_models.spec import OperatorSpec
+    from .copilot import CopilotBench
+
+    task = "quadrotor"
+    return CopilotBench(
+        name="copilot-vs-bsc-quadrotor", task=task, env_id=ENV_ID,
+        groups=(
+            ("scripted novices", lambda seed, i: OperatorSpec(population_seed=seed, index=i,
+                                                              task=task)),
+            ("surrogate novices", lambda seed, i: OperatorSpec(
+                population_seed=seed, index=i, task=task, family="surrogate")),
+            ("surrogate laggy", lambda seed, i: OperatorSpec(
+                preset="surrogate-laggy", task=task, family="surrogate")),
+            ("surrogate noisy", lambda seed, i: OperatorSpec(
+                preset="surrogate-noisy", task=task, family="surrogate"))),
+        metrics=(("laps", "laps flown"), ("crashed", "crashed (0/1)"),
+                 ("waypoint_error_m", "waypoint error [m]"), ("lap_time_s", "lap time [s]")),
+        table=(("laps", "laps flown", 1.0, 2), ("crashed", "crashed [%]", 100.0, 0),
+               ("waypoint_error_m", "waypoint error [m]", 1.0, 3),
+               ("lap_time_s", "lap time [s]", 1.0, 2)),
+        better="laps", worse="crashed", bsc_model=lambda opts: handheld_model(opts)[1],
+        per_operator=copilot_per_operator,
+        run_fields=lambda opts: {
+            "cycles": opts.n_cycles, "controller": (("whole_turns", WHOLE_TURNS),),
+            "max_episode_steps": COPILOT_STEPS_PER_LAP * opts.n_cycles},
+        setting=lambda opts: (f"Quadrotor diamond, {opts.n_cycles} lap(s) per run "
+                              f"(episode limit {COPILOT_STEPS_PER_LAP * opts.n_cycles / 100:.0f}"
+                              " s)."),
+        size=(8, 1), traits=("motor_noise", "max_axes", "reaction_delay_s", "refractory_s"))
+
+
+#: The quadrotor's copilot-vs-BSC benchmark (:mod:`.copilot`): scripted novices (a kind
+#: the copilots never saw), surrogate novices of unseen seeds, and Reddy et al.'s laggy
+#: and noisy pilots on the same policy (kinds never seen).
+COPILOT_BENCH = _copilot_bench()

@@ -13,10 +13,16 @@ from typing import Any
 
 import numpy as np
 
+from ...human_models.motor import Laggy, Noisy
 from ...human_models.operator import ObservationLayout
 from .task import OBSERVATION_STRUCTURE as _OBS
 
 FAMILIES = ("workspace", "plan-following")
+#: Workspace presets made from the skilled workspace operator by Reddy, Dragan & Levine
+#: 2018's degradations (:mod:`bsc_gym.human_models.degraded`): ``laggy`` repeats its last
+#: command with p = 0.8, ``noisy`` gives a random one with p = 0.3 (the same values as
+#: the plan-following presets and the surrogates).
+REDDY_PILOTS = {"laggy": lambda: Laggy(0.8), "noisy": lambda: Noisy(0.3)}
 
 #: Where the scripted operators read the excavator (the task's ``observation_structure``).
 #: ``rate_to_norm``: swing 1.0 rad/s over 3.2 rad, boom 0.5 over 1.8, stick 0.7 over 2.0,
@@ -39,6 +45,12 @@ def build_operator(spec: Any, dt: float, interface: str | None = None) -> Any:
     from ...human_models import trench_operator as tw
 
     extra = dict(spec.overrides)
+    if spec.population_seed is None and spec.preset in REDDY_PILOTS:
+        from ...human_models.degraded import DegradedOperator
+
+        inner = tw.make_workspace_operator("skilled", dt=dt, **extra)
+        return DegradedOperator(inner, [REDDY_PILOTS[spec.preset]()],
+                                f"workspace-{spec.preset}", dt=dt, dim=4)
     if spec.population_seed is not None:
         op = tw.workspace_novices(spec.index + 1, spec.population_seed, dt=dt,
                                   **extra)[spec.index]

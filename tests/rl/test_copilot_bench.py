@@ -1,0 +1,66 @@
+"""The copilot-vs-BSC benchmark's task-independent parts (``experiments/copilot.py``)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from bsc_gym.benchmark.experiments.copilot import CONDITIONS, CopilotBench, trait_lines
+from bsc_gym.benchmark.runs import Options
+from bsc_gym.human_models.spec import OperatorSpec
+
+
+def bench(**kw):
+    base = dict(name="x", task="excavator", env_id="bsc/ExcavatorTrenchLoad-v1",
+                groups=(("g", lambda seed, i: OperatorSpec(population_seed=seed, index=i)),),
+                metrics=(("score", "score"),), table=(("score", "score", 1.0, 2),),
+                better="score", worse="bad", bsc_model=lambda o: None,
+                per_operator=lambda r: r, run_fields=lambda o: {"cycles": 1},
+                setting=lambda o: "", traits=("noise",))
+    return CopilotBench(**{**base, **kw})
+
+
+def per_run(effect_of_noise: float, n: int = 8) -> pd.DataFrame:
+    rng = np.random.default_rng(0)
+    rows = []
+    for i in range(n):
+        noise = 0.1 + 0.02 * i
+        for cond in CONDITIONS:
+            gain = 0.0 if cond == "manual" else effect_of_noise * noise
+            rows.append({"group": "g", "operator_id": f"g|{i:02d}", "condition": cond,
+                         "score": 1.0 + gain + 1e-3 * rng.standard_normal(), "noise": noise})
+    return pd.DataFrame(rows)
+
+
+def test_trait_lines_report_how_the_effect_follows_a_trait():
+    text = "\n".join(trait_lines(bench(), per_run(10.0), "g"))
+    assert "noise (range 0.10 to 0.24)" in text
+    assert text.count("rho 1.00") == len(CONDITIONS) - 1  # the effect grows with noise
+    flat = "\n".join(trait_lines(bench(), per_run(0.0), "g"))
+    assert "rho 1.00" not in flat  # no relation: rho is noise, not 1
+
+
+def test_trait_lines_skip_traits_that_do_not_vary():
+    per = per_run(10.0).assign(noise=0.2)
+    assert trait_lines(bench(), per, "g") == []
+
+
+def test_run_list_pairs_conditions_by_env_seed_and_names_the_copilot_files(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from bsc_gym.benchmark.experiments.copilot import run_list
+    from bsc_gym.benchmark.runs import defaults
+
+    opts = defaults(Options(out=tmp_path, operators=2, cycles=1), 2, 1)
+    b = bench(task="quadrotor", env_id="bsc/QuadrotorAcrobatics-v0")
+    specs = run_list(b, opts, tmp_path / "model.json")
+    assert len(specs) == 2 * len(CONDITIONS)
+    for i in range(2):
+        mine = [s for s in specs if s.stage == f"g|{i:02d}"]
+        assert len({s.seed for s in mine}) == 1 and len(mine) == len(CONDITIONS)
+    paths = {s.condition: s.model_path for s in specs}
+    assert paths["manual"] is None and paths["bsc"].endswith("model.json")
+    assert paths["copilot-residual"].endswith("quadrotor_copilot_residual.zip")
+    assert json.dumps([s.to_dict() for s in specs], default=str)  # JSON-safe specs
