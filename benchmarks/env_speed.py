@@ -1,6 +1,6 @@
 """Speed of the task envs, as ratios against raw physics in the same run.
 
-    python benchmarks/env_speed.py
+    python benchmarks/env_speed.py [--only excavator quadrotor ur5 abb]
 
 Workload: the actions of scripted dig-and-dump cycles (recorded once, replayed), so the
 soil model cuts, pours and relaxes as in real use. Reported:
@@ -43,6 +43,8 @@ from bsc_gym.envs.ur5_surface import make_material_handling_env, make_surface_tr
 from bsc_gym.human_models import make_operator, run_operator
 
 SOIL_METHODS = ("depth_at", "cut", "deposit", "relax", "step")
+#: The parts of the benchmark (``--only``).
+PARTS = ("excavator", "quadrotor", "ur5", "abb")
 #: The clock of every figure: CPU time of this thread (a loaded machine's other
 #: processes do not count; ``time.perf_counter`` would count their time slices).
 CLOCK = time.thread_time
@@ -142,14 +144,29 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cycles", type=int, default=3)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--only", nargs="+", choices=PARTS, default=PARTS,
+                        help="the parts to run (default: all; each prints its Hopper-v5 "
+                             "reference of the same run)")
     args = parser.parse_args(argv)
+    if "excavator" in args.only:
+        excavator_part(args.cycles, args.repeats)
+    if "quadrotor" in args.only:
+        quadrotor(args.repeats)
+    if "ur5" in args.only:
+        ur5(args.repeats)
+    if "abb" in args.only:
+        abb(args.repeats)
+    return 0
 
-    actions = excavators(args.cycles, args.repeats)
+
+def excavator_part(cycles: int, repeats: int) -> None:
+    """The excavators against Hopper-v5, then the soil model's cost at two grid sizes."""
+    actions = excavators(cycles, repeats)
     steps = len(actions)
     for shape in ((48, 64), (192, 256)):
         grid_env = make_trench_load_env(config=ExcavatorConfig(grid_shape=shape))
         best_soil, best_total = float("inf"), float("inf")
-        for _ in range(args.repeats):
+        for _ in range(repeats):
             with SoilTimer() as timer:
                 total = replay(grid_env, actions)
             best_soil, best_total = min(best_soil, timer.seconds), min(best_total, total)
@@ -164,10 +181,6 @@ def main(argv: list[str] | None = None) -> int:
               f"({best_total / steps * 1e6:.0f} us); relaxation visits "
               f"{np.mean(visited) / 2:.0f} cells per pass = {np.mean(visited) / 2 / cells:.0%} "
               f"of the grid")
-    quadrotor(args.repeats)
-    ur5(args.repeats)
-    abb(args.repeats)
-    return 0
 
 
 def hopper_block(env: Any, actions: np.ndarray) -> tuple[float, float]:

@@ -13,6 +13,9 @@ from ..validation import FloatArray
 from .core import DofSet, DofSpec, consecutive
 from .rendering import RendersOffscreen
 
+#: Standard normals drawn at a time for the per-step sensor noise (:meth:`ArmWorld._gauss`).
+NOISE_BLOCK = 768
+
 
 class ArmWorld(RendersOffscreen):
     """A MuJoCo arm whose first ``n`` actuators take joint velocities (speedJ-like).
@@ -45,6 +48,9 @@ class ArmWorld(RendersOffscreen):
         self._qsel = consecutive(self._qadr.tolist())  # ``qpos[_qsel]``: the joints (copy)
         self._vsel = consecutive(self._vadr.tolist())
         self._rng = np.random.default_rng(0)
+        self._z: list[float] = []  # standard normals of self._rng drawn ahead (_gauss)
+        self._z_at = 0
+        self._z_rng: np.random.Generator | None = None
 
     def _place_arm(self, target: FloatArray) -> None:
         """Reset the data with the tool at pose ``target`` (IK from the seed posture)."""
@@ -56,6 +62,22 @@ class ArmWorld(RendersOffscreen):
         mujoco.mj_resetData(m, d)
         d.qpos[self._qadr] = q
         d.act[: self.n_arm] = q  # the servos' set-points
+
+    def _gauss(self, scale: float) -> float:
+        """The next ``float(self._rng.normal(0, scale))``: the per-step sensor noise.
+
+        numpy's normal is ``0 + scale * z`` of the rng's standard-normal stream; ``z``
+        is drawn :data:`NOISE_BLOCK` at a time and taken in order, so the values are
+        those of the per-call draws. A new ``self._rng`` (a reset) starts a new block;
+        the noise must be the only per-step draw from it.
+        """
+        if self._z_rng is not self._rng or self._z_at >= len(self._z):
+            self._z_rng = self._rng
+            self._z = self._rng.standard_normal(NOISE_BLOCK).tolist()
+            self._z_at = 0
+        k = self._z_at
+        self._z_at = k + 1
+        return 0.0 + scale * self._z[k]
 
     def _drive(self, command: FloatArray) -> None:
         """Servo set-point rates ``speeds * command[:n]`` for one control period."""

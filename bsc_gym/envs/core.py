@@ -125,9 +125,10 @@ def touching(data: Any, geom_a: int, geom_b: int) -> bool:
     One read of the contact pairs (a few rows), tested as Python ints; no contact
     struct is touched when there are no contacts.
     """
-    if not data.ncon:
+    n = data.ncon
+    if not n:
         return False
-    for g1, g2 in data.contact.geom[: data.ncon].tolist():
+    for g1, g2 in data.contact.geom[:n].tolist():
         if (g1 == geom_a and g2 == geom_b) or (g1 == geom_b and g2 == geom_a):
             return True
     return False
@@ -392,7 +393,9 @@ class ActionCheck:
             values = action.tolist()
             if (self._shared and self._lo <= min(values) and max(values) <= self._hi
                     and -math.inf < sum(values) < math.inf):
-                return np.array(values, dtype=np.float64), 0  # nothing to clip
+                # nothing to clip: the values as float64 (astype: a copy, the same values)
+                return (action.astype(np.float64) if action.dtype.kind == "f"
+                        else np.array(values, dtype=np.float64)), 0
             out: list[float] = []
             clipped = 0
             for v, (lo, hi) in zip(values, self._bounds, strict=True):

@@ -16,7 +16,7 @@ They agree on rendered frames to within the blob-vs-centre offset (tested).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -44,35 +44,53 @@ def camera_frame(model: mujoco.MjModel, data: mujoco.MjData, cam: int
     return pos, R, tan_y * aspect, tan_y
 
 
+#: Geom groups a visibility ray can hit: all but group 3 (the fingers).
+_RAY_GROUPS = np.array([1, 1, 1, 0, 1, 1], dtype=np.uint8)
+_RAY_GROUPS.flags.writeable = False
+
+
 def project(model: mujoco.MjModel, data: mujoco.MjData, cam: int,
             objects: Sequence[ObjectSpec], rng: np.random.Generator | None = None,
             noise: float = 0.0, exclude_body: int = -1, occlusion: bool = True,
-            aspect: float = 4.0 / 3.0) -> Detections:
-    """Project every visible object's centre into the camera (see the module docstring)."""
+            aspect: float = 4.0 / 3.0, *, sites: Sequence[int] | None = None,
+            normal: Callable[[], float] | None = None) -> Detections:
+    """Project every visible object's centre into the camera (see the module docstring).
+
+    ``sites``: the objects' centre site ids (else looked up by name); ``normal``: the
+    next value of ``rng.normal(0, noise)`` (else drawn from ``rng``), for a caller that
+    draws them ahead (the same stream).
+    """
     pos, R, _, tan_y = camera_frame(model, data, cam)
     tan_x = tan_y * aspect
-    groups = np.array([1, 1, 1, 0, 1, 1], dtype=np.uint8)  # group 3: the fingers
     out: Detections = {}
     geomid = np.zeros(1, dtype=np.int32)
-    for obj in objects:
-        site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, obj.name)
-        p = data.site_xpos[site]
-        c = R.T @ (p - pos)
-        depth = -float(c[2])
+    site_xpos = data.site_xpos
+    RT = R.T
+    for k, obj in enumerate(objects):
+        site = (mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, obj.name) if sites is None
+                else sites[k])
+        p = site_xpos[site]
+        d = p - pos
+        c0, c1, c2 = (RT @ d).tolist()
+        depth = -c2
         if depth <= 0.02:
             continue
-        x, y = float(c[0]) / depth / tan_x, float(c[1]) / depth / tan_y
+        x, y = c0 / depth / tan_x, c1 / depth / tan_y
         if abs(x) > 1.0 or abs(y) > 1.0:
             continue
         if occlusion:
-            d = p - pos
-            dist = float(np.linalg.norm(d))
-            hit = mujoco.mj_ray(model, data, pos, d / dist, groups, 1, exclude_body, geomid)
-            body = int(model.geom_bodyid[geomid[0]]) if geomid[0] >= 0 else -1
-            if hit >= 0 and body != int(model.site_bodyid[site]) and hit < dist - obj.radius_m:
+            dist = math.sqrt(d.dot(d))  # np.linalg.norm's arithmetic
+            hit = mujoco.mj_ray(model, data, pos, d / dist, _RAY_GROUPS, 1, exclude_body,
+                                geomid)
+            g = geomid.item(0)
+            body = model.geom_bodyid.item(g) if g >= 0 else -1
+            if hit >= 0 and body != model.site_bodyid.item(site) and hit < dist - obj.radius_m:
                 continue
         if rng is not None and noise > 0:
-            x, y = x + float(rng.normal(0, noise)), y + float(rng.normal(0, noise))
+            if normal is None:
+                x, y = x + float(rng.normal(0, noise)), y + float(rng.normal(0, noise))
+            else:
+                x, y = x + normal(), y + normal()
         out[obj.name] = (x, y, obj.radius_m / depth / tan_y)
     return out
 

@@ -15,13 +15,13 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from ...validation import FloatArray, check_real, clip
+from ...validation import FloatArray, check_real
 from ..core import RENDER, SCENE, Plan, State, Step, World, option_count
-from .detection import as_slots
 from .reward import InspectionReward, check_reward
 from .world_mujoco import IMAGE_WH, OBJECTS, REST_Z, TABLE_TOP, check_objects
 
 NAMES = tuple(o.name for o in OBJECTS)
+_UNSEEN = (0.0, 0.0, 0.0, 0.0)  # the slot of an object not seen (as_slots)
 STATE_DIM = 12 + 1 + 4 * len(NAMES)
 #: Named slices of the (state) observation (published as ``env.observation_structure``).
 OBSERVATION_STRUCTURE = {"q": slice(0, 6), "qd": slice(6, 12), "opening": slice(12, 13),
@@ -103,6 +103,7 @@ class InspectionTask:
         """The world's normalization (and, in image mode, its camera)."""
         self.world = world
         self.dofs = world.dofs
+        self._affine = self.dofs.affine()
         self._reset_totals(0.0, np.zeros(3), np.eye(3))
 
     def check_options(self, options: Mapping[str, Any]) -> dict[str, Any]:
@@ -204,10 +205,25 @@ class InspectionTask:
         return Step(float(sum(terms.values())), terms, events, done)
 
     def _state_vector(self, state: State) -> np.ndarray:
-        slots = as_slots(state.sensors["detections"], NAMES)
-        obs = np.concatenate([self.dofs.normalize(state.q), self.dofs.normalize_rate(state.qd),
-                              [state.sensors["opening"]], slots.ravel()])
-        return clip(obs, -3.0, 3.0).astype(np.float32)  # np.clip's values
+        """``q, qd`` normalized, the opening, ``[visible, x, y, size]`` per object.
+
+        Float-scalar code: per element the values of normalize / normalize_rate and
+        :func:`~.detection.as_slots` (zeros when unseen), np.clip'ed to +-3 and cast
+        (clip-then-cast equals cast-then-clip: +-3 is a float32).
+        """
+        mid, half, rate = self._affine
+        det = state.sensors["detections"]
+        raw = [(a - m) / h for a, m, h in zip(state.q.tolist(), mid, half, strict=True)]
+        raw += [v / r for v, r in zip(state.qd.tolist(), rate, strict=True)]
+        raw.append(state.sensors["opening"])
+        for name in NAMES:
+            if name in det:
+                raw.append(1.0)
+                raw.extend(det[name])
+            else:
+                raw += _UNSEEN
+        return np.array([-3.0 if v < -3.0 else (3.0 if v > 3.0 else v) for v in raw],
+                        dtype=np.float32)
 
     def observe(self, state: State) -> Any:
         """The state vector (and, in image mode, the centre camera's frame)."""

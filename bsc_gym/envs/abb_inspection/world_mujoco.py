@@ -113,6 +113,8 @@ class ABBWorld(ArmWorld):
         self._obj_q = {o.name: int(model.jnt_qposadr[model.joint(o.name).id])
                        for o in OBJECTS}
         self._obj_body = {o.name: model.body(o.name).id for o in OBJECTS}
+        self._obj_site = {o.name: model.site(o.name).id for o in OBJECTS}
+        self._seen: tuple[tuple[str, ...], list[ObjectSpec], list[int]] = ((), [], [])
         self._obj_geoms = {o.name: {g for g in range(model.ngeom)
                                     if model.geom_bodyid[g] == model.body(o.name).id}
                            for o in OBJECTS}
@@ -171,9 +173,15 @@ class ABBWorld(ArmWorld):
 
     def detect(self) -> dict[str, tuple[float, float, float]]:
         """The default detector: projection with noise and occlusion (detection.project)."""
-        objs = [o for o in OBJECTS if o.name in self.present]
-        return project(self.model, self.data, self._cam, objs, self._rng,
-                       self.config.detection_noise, exclude_body=self._gripper)
+        present, objs, sites = self._seen
+        if present is not self.present:  # the objects of this episode, once
+            objs = [o for o in OBJECTS if o.name in self.present]
+            sites = [self._obj_site[o.name] for o in objs]
+            self._seen = (self.present, objs, sites)
+        noise = self.config.detection_noise
+        return project(self.model, self.data, self._cam, objs, self._rng, noise,
+                       exclude_body=self._gripper, sites=sites,
+                       normal=lambda: self._gauss(noise))
 
     def camera_image(self, camera: str = "center") -> np.ndarray:
         """RGB frame of a gripper camera at :data:`IMAGE_WH`."""
@@ -184,12 +192,13 @@ class ABBWorld(ArmWorld):
         """Which objects each finger (left, right) touches."""
         d = self.data
         out = {name: [False, False] for name in self.present}
-        if d.ncon:
-            # one read of the contacts' geom pairs; only the (few) finger rows in Python
-            pairs = d.contact.geom[: d.ncon]
+        n = d.ncon
+        if n:
+            # one read of the contacts' geom pairs, tested as Python ints
             left, right = self._fingers
-            rows = np.flatnonzero(((pairs == left) | (pairs == right)).any(axis=1))
-            for g1, g2 in pairs[rows].tolist():
+            for g1, g2 in d.contact.geom[:n].tolist():
+                if g1 != left and g1 != right and g2 != left and g2 != right:
+                    continue
                 for side, finger in enumerate(self._fingers):
                     other = g2 if g1 == finger else g1 if g2 == finger else -1
                     if other < 0:
@@ -201,7 +210,8 @@ class ABBWorld(ArmWorld):
 
     def object_pos(self) -> dict[str, np.ndarray]:
         """Centre sites of the objects on the table (task and human models only)."""
-        return {n: self.data.site(n).xpos.copy() for n in self.present}
+        xpos, sites = self.data.site_xpos, self._obj_site
+        return {n: xpos[sites[n]].copy() for n in self.present}
 
     def _state(self, command: FloatArray) -> State:
         d = self.data

@@ -81,10 +81,30 @@ class CylinderPatch:
         """Axis direction about vertical [rad]."""
         return math.atan2(float(self.axis[1]), float(self.axis[0]))
 
+    @cached_property
+    def _axis_xyz(self) -> tuple[float, float, float]:
+        x, y, z = self.axis.tolist()
+        return x, y, z
+
+    @cached_property
+    def _side_xyz(self) -> tuple[float, float, float]:
+        x, y, z = self.side.tolist()
+        return x, y, z
+
     def normal(self, u: float, s: float) -> FloatArray:
         """Outward unit normal at ``(u, s)``."""
+        return np.array(self.normal_xyz(u, s))
+
+    def normal_xyz(self, u: float, s: float) -> tuple[float, float, float]:
+        """:meth:`normal` as floats: ``cos(phi) up + sin(phi) side``, ``phi = s / radius``.
+
+        Element by element, the IEEE operations of that numpy expression (``up`` is
+        ``(0, 0, 1)``), so the same values.
+        """
         phi = s / self.radius
-        return math.cos(phi) * _UP + math.sin(phi) * self.side
+        c, sn = math.cos(phi), math.sin(phi)
+        x, y, z = self._side_xyz
+        return c * 0.0 + sn * x, c * 0.0 + sn * y, c * 1.0 + sn * z
 
     def point(self, u: float, s: float) -> FloatArray:
         """The surface point at ``(u, s)``."""
@@ -94,8 +114,12 @@ class CylinderPatch:
         """``(u, s, h)`` of a point: surface coordinates and height above the surface."""
         d = np.asarray(p, dtype=np.float64) - self.center
         u = float(d @ self.axis)
-        radial = d - u * self.axis
-        phi = math.atan2(float(radial @ self.side), float(radial[2]))
+        # radial = d - u * axis, element by element (the dot products stay numpy's)
+        d0, d1, d2 = d.tolist()
+        a0, a1, a2 = self._axis_xyz
+        r2 = d2 - u * a2
+        radial = np.array([d0 - u * a0, d1 - u * a1, r2])
+        phi = math.atan2(float(radial @ self.side), r2)
         # |radial| as np.linalg.norm computes it (sqrt of the dot product), without its cost
         return u, self.radius * phi, math.sqrt(radial.dot(radial)) - self.radius
 

@@ -199,8 +199,7 @@ class SurfaceTask:
     def reset_episode(self, surface: CylinderPatch, t0: float) -> None:
         """Clear the metrics for a new surface."""
         self.surface = surface
-        self._radius = surface.radius
-        self._side = surface.side.tolist()  # floats for the per-step normal
+        self._dt = float(self.world.dt) if self.world is not None else 0.0
         self._coords_of: State | None = None
         self._coords_uvh = (0.0, 0.0, 0.0)
         self.totals = SurfaceMetrics()
@@ -248,7 +247,7 @@ class SurfaceTask:
     def update(self, state: State, clipped: int) -> Step:
         """Advance events and metrics over one control period."""
         cfg, met = self.config, self.totals
-        dt = float(self.world.dt)
+        dt = self._dt
         met.clipped_actions += clipped
         events: list[str] = []
         force = float(state.sensors["force"][2])
@@ -277,12 +276,8 @@ class SurfaceTask:
             self.trace.append((u, s))
             met.trace_points += 1
             met.deviation_sum_m += dist
-            # -surface.normal(u, s) = -(cos(phi) up + sin(phi) side), element by element
-            phi = s / self._radius
-            c, sn = math.cos(phi), math.sin(phi)
-            side0, side1, side2 = self._side
-            n_in = np.array([-(c * 0.0 + sn * side0), -(c * 0.0 + sn * side1),
-                             -(c * 1.0 + sn * side2)])
+            n0, n1, n2 = self.surface.normal_xyz(u, s)
+            n_in = np.array([-n0, -n1, -n2])  # -surface.normal(u, s)
             cos = float(state.sensors["R"][:, 2] @ n_in)
             cos = -1.0 if cos < -1.0 else (1.0 if cos > 1.0 else cos)  # np.clip to [-1, 1]
             met.normal_error_sum_deg += math.degrees(math.acos(cos))

@@ -19,8 +19,6 @@ from .surface import CylinderPatch, SurfaceConfig, tool_pose
 ASSET = pathlib.Path(__file__).parent / "assets" / "ur5_surface.xml"
 _GRAVITY = np.array([0.0, 0.0, -9.81])
 _G_Z = float(_GRAVITY[2])
-#: Control steps of force noise drawn at a time (:meth:`UR5Arm._force_noise`).
-_NOISE_BLOCK = 256
 JOINTS = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
 #: Joint limits that normalize ``q`` [rad] (UR5: +-360 deg, the elbow +-180 deg here).
 JOINT_LIMITS = ((-2 * math.pi, 2 * math.pi),) * 2 + ((-math.pi, math.pi),) + \
@@ -92,9 +90,6 @@ class UR5Arm(ArmWorld):
         self._flange = model.site("flange").id
         self._force_adr = int(model.sensor_adr[model.sensor("ft_force").id])
         self._torque_adr = int(model.sensor_adr[model.sensor("ft_torque").id])
-        self._noise_rng: Any = None  # the rng of the force-noise block (_force_noise)
-        self._noise: list[float] = []
-        self._noise_at = 0
 
     def _arm_state(self, command: FloatArray, **sensors: Any) -> State:
         """The arm's state: joints, the F/T sensor's force and torque, the tool pose.
@@ -114,7 +109,8 @@ class UR5Arm(ArmWorld):
         adr = self._force_adr
         f0, f1, f2 = d.sensordata[adr:adr + 3].tolist()
         m = self.payload_kg
-        n0, n1, n2 = self._force_noise()
+        sd = self.config.force_noise_n  # rng.normal(0, sd, 3), one value at a time
+        n0, n1, n2 = self._gauss(sd), self._gauss(sd), self._gauss(sd)
         force = np.array([f0 + m * (r20 * _G_Z) + n0, f1 + m * (r21 * _G_Z) + n1,
                           f2 + m * (r22 * _G_Z) + n2])  # parent-on-child, weight removed
         adr = self._torque_adr
@@ -122,24 +118,6 @@ class UR5Arm(ArmWorld):
                      {"force": force, "torque": d.sensordata[adr:adr + 3].copy(),
                       "tip": np.array([px + t * r02, py + t * r12, pz + t * r22]),
                       "R": xmat.reshape(3, 3).copy(), **sensors})
-
-    def _force_noise(self) -> tuple[float, float, float]:
-        """The next 3 values of ``rng.normal(0, force_noise_n, 3)`` of the world's rng.
-
-        Drawn :data:`_NOISE_BLOCK` steps at a time (``normal`` is ``0 + sd * z`` of the
-        standard normal stream, so a block holds the values of the per-step draws in
-        their order); a new rng (a reset) starts a new block. The force noise is the
-        only per-step draw from the world's rng.
-        """
-        if self._noise_rng is not self._rng or self._noise_at >= len(self._noise):
-            if self._noise_rng is not self._rng:
-                self._noise_rng = self._rng
-            z = self._rng.standard_normal(3 * _NOISE_BLOCK)
-            self._noise = (0.0 + self.config.force_noise_n * z).tolist()
-            self._noise_at = 0
-        k = self._noise_at
-        self._noise_at = k + 3
-        return self._noise[k], self._noise[k + 1], self._noise[k + 2]
 
 
 class UR5SurfaceWorld(UR5Arm):
