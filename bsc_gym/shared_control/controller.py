@@ -37,7 +37,36 @@ MODES: tuple[str, ...] = ("manual", "bsc", "bsc_sa")
 #: angles) can overflow to a non-finite command.
 X_LIMIT = 1e3
 
-__all__ = ["MODES", "X_LIMIT", "BSCConfig", "BSCController", "Mode", "chi2_95"]
+__all__ = ["MODES", "X_LIMIT", "BSCConfig", "BSCController", "Mode", "chi2_95",
+           "visit_lower_bounds"]
+
+#: Relative margin of :func:`visit_lower_bounds`, far above the rounding error of either
+#: side of the bound (a few ulps of ``|A_j|``).
+_BOUND_MARGIN = 1e-9
+
+_add_reduce = np.add.reduce
+_min_reduce = np.minimum.reduce
+
+
+def visit_lower_bounds(shapes: FloatArray) -> FloatArray:
+    """``(n,)`` ``l_j`` with ``d^T A_j d >= l_j |d|^2`` for every ``d``, as computed.
+
+    ``l_j`` is the smallest eigenvalue of the visit matrix ``A_j`` less a margin of
+    ``1e-9`` of its largest (floored at 0): the rounding of the quadratic form and of
+    ``|d|^2`` is some ``1e-15`` of that, so ``l_j |d|^2 > 1`` proves that ``x`` is outside
+    subgoal ``j``'s region without evaluating the form (the per-step visit test).
+    """
+    eig = np.linalg.eigvalsh(0.5 * (shapes + np.swapaxes(shapes, 1, 2)))
+    top = np.abs(eig).max(axis=1)
+    return np.maximum(eig[:, 0] - _BOUND_MARGIN * top, 0.0)
+
+
+def _inside(xs: list[float], center: list[float], half: list[float]) -> bool:
+    """``all(|x - center| <= half)`` on floats: the numpy test, bit for bit, for few DOF."""
+    for a, c, h in zip(xs, center, half, strict=True):
+        if not abs(a - c) <= h:
+            return False
+    return True
 
 
 @dataclass(frozen=True)
@@ -201,6 +230,11 @@ class BSCController:
                                  f"got {len(cfg.whole_turns)}")
             self._turns = np.asarray(cfg.whole_turns, dtype=np.float64)
         self._visit_shape = self._visit_matrices(model)
+        self._visit_lower = (None if cfg.visit_rule == "tolerance"
+                             else visit_lower_bounds(self._visit_shape))
+        self._m = m
+        # manual mode only logs the prediction (unless the learner reads it): deferrable
+        self._can_defer = cfg.mode == "manual" and cfg.transitions != "learned"
         self._predictor = SubgoalPredictor(model.means, estm(n, cfg.q),
                                            zero_tol=cfg.zero_input_tol)
         self._swai = SWAI(m, cfg.swai_beta)
@@ -275,12 +309,14 @@ class BSCController:
         self._begin_leg()
         self._in_aehr = False
         self._aehr: AEHR | None = None
-        self._aehr_half: FloatArray = np.zeros(self.dim)  # half edges of ``_aehr``
+        # centre and half edges of ``_aehr`` as floats (the per-step containment test)
+        self._aehr_box: tuple[list[float], list[float]] = ([], [])
         self._frozen: tuple[Any, float] | None = None
         self._swai.reset()
         self._n_adjustments = 0
-        # (last, k) -> (both subgoals' bytes, AEHR, half edges); a moved subgoal rebuilds
-        self._aehr_cache: dict[tuple[int, int], tuple[bytes, AEHR, FloatArray]] = {}
+        # (last, k) -> (AEHR, its centre and half edges as floats); cleared when a
+        # subgoal moves
+        self._aehr_cache: dict[tuple[int, int], tuple[AEHR, list[float], list[float]]] = {}
         self._ready = True
 
     def _require_reset(self) -> None:
@@ -356,13 +392,13 @@ class BSCController:
                              f"got x[{j}] = {pos[j]:g}")
         u = clip(as_vector("u_h", u_h, m), self.config.low, self.config.high)
         step_s = check_real("dt", dt, low=0.0, low_open=True)
-        u_b, diag = self._step(pos, u, step_s)
+        u_b, diag = self._step(pos, pos.tolist(), u, step_s)
         if not math.isfinite(float(u_b @ u_b)):  # pragma: no cover - guarded by X_LIMIT
             raise FloatingPointError(f"BSCController: non-finite command {u_b} at x={pos}")
         return u_b, diag
 
-    def step_validated(self, x: FloatArray, u_h: FloatArray,
-                       dt: float) -> tuple[FloatArray, dict[str, Any]]:
+    def step_validated(self, x: FloatArray, u_h: FloatArray, dt: float, *,
+                       defer: bool = False) -> tuple[FloatArray, dict[str, Any]]:
         """:meth:`step` for a caller that validated ``u_h`` and ``dt`` itself (a wrapper).
 
         ``u_h``: a float64 ``(m,)`` array, finite and already within ``[low, high]`` (as
@@ -370,31 +406,45 @@ class BSCController:
         checked (finite, ``|x| <= X_LIMIT``, shape ``(m,)``): anything else takes
         :meth:`step`, which raises its documented error. Same results as :meth:`step`,
         bit for bit, without re-validating and re-clipping ``u_h``.
+
+        ``defer=True``: where the prediction only feeds the diagnostics (``manual`` mode
+        with fixed transitions), it is not computed now: ``target``, ``p_star``,
+        ``probabilities``, ``theta`` and ``u_auto`` are left out of the diagnostics and
+        ``diagnostics["deferred"]``, a function of no arguments, returns them (computed
+        on its first call, whenever that is, with this step's inputs: the values
+        :meth:`step` gives). ``u_h`` must then not be modified afterwards. In any other
+        mode, or with ``defer=False``, the diagnostics are complete.
         """
-        self._require_reset()
-        if not (type(x) is np.ndarray and x.shape == (self.dim,) and x.dtype == np.float64
-                and float(np.abs(x).max()) <= X_LIMIT):
+        if not self._ready:
+            self._require_reset()
+        if not (type(x) is np.ndarray and x.shape == (self._m,) and x.dtype == np.float64):
             return self.step(x, u_h, dt)
-        u_b, diag = self._step(x, u_h, dt)
+        xs = x.tolist()
+        # |x| <= X_LIMIT; a NaN fails the sum's self-equality (inf the bounds)
+        if not (-X_LIMIT <= min(xs) and max(xs) <= X_LIMIT and (t := sum(xs)) == t):
+            return self.step(x, u_h, dt)
+        if defer and self._can_defer:
+            return self._step_deferred(x, u_h)
+        u_b, diag = self._step(x, xs, u_h, dt)
         if not math.isfinite(float(u_b @ u_b)):  # pragma: no cover - guarded by X_LIMIT
             raise FloatingPointError(f"BSCController: non-finite command {u_b} at x={x}")
         return u_b, diag
 
-    def _aehr_of(self, last: int, k: int) -> tuple[AEHR, FloatArray]:
-        """The AEHR between subgoals ``last`` and ``k`` and its half edges, cached.
+    def _aehr_of(self, last: int, k: int) -> tuple[AEHR, list[float], list[float]]:
+        """The AEHR between subgoals ``last`` and ``k``, its centre and half edges, cached.
 
-        It depends on those two subgoals only: kept per pair, rebuilt when either
-        subgoal moved (an adjustment; a reset clears the cache).
+        It depends on those two subgoals only: kept per pair until a subgoal moves (an
+        adjustment clears the cache, so does a reset).
         """
-        lam = self._subgoals
-        ends = lam[last].tobytes() + lam[k].tobytes()
         hit = self._aehr_cache.get((last, k))
-        if hit is None or hit[0] != ends:
+        if hit is None:
             cfg = self.config
+            lam = self._subgoals
             box = AEHR.around(lam[last], lam[k], mu=cfg.hstf_mu, kappa=cfg.hstf_kappa,
                               xi=cfg.hstf_xi, min_edge=cfg.aehr_min_edge)
-            hit = self._aehr_cache[(last, k)] = (ends, box, 0.5 * box.edges)
-        return hit[1], hit[2]
+            hit = self._aehr_cache[(last, k)] = (box, box.center.tolist(),
+                                                 (0.5 * box.edges).tolist())
+        return hit
 
     def _swai_cap(self, box: AEHR) -> FloatArray | float | None:
         """The cap on this adjustment (``BSCConfig.swai_cap``)."""
@@ -407,7 +457,9 @@ class BSCController:
         """Dynamic sigmoid controller, eq. (4.4) in tanh form; see ``whole_turns``."""
         q = self._turns
         if q is None:
-            return self.config.kappa * np.tanh((0.5 * xi) * d)
+            kappa = self.config.kappa
+            u_a = np.tanh((0.5 * xi) * d)
+            return u_a if kappa == 1.0 else kappa * u_a  # 1.0 * u_a is u_a, bit for bit
         turning = q > 0.0
         safe = np.where(turning, q, 1.0)
         u_a = self.config.kappa * np.tanh((0.5 * xi) * np.where(
@@ -415,7 +467,9 @@ class BSCController:
         joins = np.sign(u_a) == np.sign(u)
         return np.where(turning & ~joins, 0.0, u_a)
 
-    def _step(self, x: FloatArray, u: FloatArray, dt: float) -> tuple[FloatArray, dict[str, Any]]:
+    def _step(self, x: FloatArray, xs: list[float], u: FloatArray,
+              dt: float) -> tuple[FloatArray, dict[str, Any]]:
+        """One period on checked inputs; ``xs`` is ``x`` as floats (``x.tolist()``)."""
         cfg = self.config
         lam = self._subgoals
         a_cl = lam - x
@@ -427,14 +481,15 @@ class BSCController:
         if self._in_aehr:
             pred, xi = self._frozen  # type: ignore[misc]
             k = pred.target
-            reached = float(np.abs(a_cl[k]).max()) <= cfg.sa_reach_tol
+            reached = max(map(abs, a_cl[k].tolist())) <= cfg.sa_reach_tol  # |a_cl[k]|.max()
             assert self._aehr is not None
-            if reached or not bool(np.all(np.abs(x - self._aehr.center) <= self._aehr_half)):
+            if reached or not _inside(xs, *self._aehr_box):
                 if np.any(self._swai.rho != 0.0):
                     lam[k] = self._swai.apply(lam[k], cap=self._swai_cap(self._aehr))
                     adjusted = k
                     self._n_adjustments += 1
                     self._take_snapshot()
+                    self._aehr_cache.clear()  # boxes ending at the moved subgoal are stale
                     a_cl = lam - x
                 self._swai.reset()
                 self._in_aehr = False
@@ -448,37 +503,113 @@ class BSCController:
                 u_b = clip((1.0 - w) * u + w * u_auto, cfg.low, cfg.high)
                 return u_b, self._diagnostics(pred, w, u_auto, None, None, True)
 
-        pred = self._predictor.predict_unchecked(x, u, self._last, a_cl, norm_u)
+        norm_sq = _add_reduce(a_cl * a_cl, 1)  # |lambda_j - x|^2: DADE and the visit bound
+        pred = self._predictor.predict_unchecked(x, u, self._last, a_cl, norm_u, norm_sq)
         k = pred.target
         d_k = a_cl[k]
-        norm_k = math.sqrt(float(d_k @ d_k))
-        phi = float(u @ d_k) / norm_k if norm_k > 0.0 else 0.0
-        xi = cfg.nu * max(phi, 0.0)
-        u_auto = self._auto_input(xi, d_k, u)
+        xi, u_auto = self._toward(d_k, u)
         w = 0.0 if cfg.mode == "manual" else authority(pred.p_star, pred.theta, cfg.theta_d)
-        u_b = u if w == 0.0 else clip((1.0 - w) * u + w * u_auto, cfg.low, cfg.high)
+        u_b = u if w == 0.0 else self._blend(w, u, u_auto)
 
-        scores = self._visit_scores(a_cl)
-        score_last = float(scores[self._last])
-        entered = False
-        if cfg.mode == "bsc_sa" and float(np.abs(d_k).max()) > cfg.sa_reach_tol:
-            box, half = self._aehr_of(self._last, k)
-            if bool(np.all(np.abs(x - box.center) <= half)):  # box.contains(x), x checked
-                self._in_aehr = entered = True
-                self._aehr, self._aehr_half = box, half
+        sa = cfg.mode == "bsc_sa"
+        learner = self._learner
+        # the visit scores (none after the AEHR's visit) only where the bound cannot rule
+        # every candidate out; the learner reads the last subgoal's score on every step
+        scores = None if visited is not None or (
+            learner is None and self._far(norm_sq, k if sa else -1)) \
+            else self._visit_scores(a_cl)
+        if sa and max(map(abs, d_k.tolist())) > cfg.sa_reach_tol:  # |d_k|.max()
+            box, center, half = self._aehr_of(self._last, k)
+            if _inside(xs, center, half):  # box.contains(x), x checked
+                self._in_aehr = True
+                self._aehr, self._aehr_box = box, (center, half)
                 self._frozen = (pred, xi)
                 self._swai.reset()
-        if not entered and visited is None:
+                if visited is None and learner is not None:
+                    self._track_leg(float(scores[self._last]), has_input, pred)
+                return u_b, self._diagnostics(pred, w, u_auto, visited, adjusted, False)
+        if scores is not None:
+            score_last = float(scores[self._last])
             scores[self._last] = np.inf
-            if cfg.mode == "bsc_sa":  # the target's visit is the AEHR's business
+            if sa:  # the target's visit is the AEHR's business
                 scores[k] = np.inf
             j = int(scores.argmin())
             if scores[j] <= 1.0:
                 self._on_visit(j)
-                visited = j
-        if visited is None:
-            self._track_leg(score_last, has_input, pred)
+                return u_b, self._diagnostics(pred, w, u_auto, j, adjusted, False)
+            if learner is not None:
+                self._track_leg(score_last, has_input, pred)
         return u_b, self._diagnostics(pred, w, u_auto, visited, adjusted, False)
+
+    def _blend(self, w: float, u: FloatArray, u_auto: FloatArray) -> FloatArray:
+        """``clip((1 - w) u + w u_auto, low, high)``, eq. (4.3), in float arithmetic.
+
+        The same IEEE operations, element by element, as the numpy expression (so the
+        same floats), at a fraction of its cost for a few DOF.
+        """
+        cfg = self.config
+        low, high, keep = cfg.low, cfg.high, 1.0 - w
+        out = []
+        for a, b in zip(u.tolist(), u_auto.tolist(), strict=True):
+            v = keep * a + w * b
+            out.append(low if v < low else high if v > high else v)
+        return np.array(out)
+
+    def _toward(self, d_k: FloatArray, u: FloatArray) -> tuple[float, FloatArray]:
+        """``(xi, u_auto)`` toward the target at ``d_k = lambda_k - x``, eqs. (4.4)-(4.6)."""
+        norm_k = math.sqrt(float(d_k @ d_k))
+        phi = float(u @ d_k) / norm_k if norm_k > 0.0 else 0.0
+        xi = self.config.nu * max(phi, 0.0)
+        return xi, self._auto_input(xi, d_k, u)
+
+    def _step_deferred(self, x: FloatArray, u: FloatArray) -> tuple[FloatArray, dict[str, Any]]:
+        """:meth:`_step` in manual mode (no learner) with the prediction deferred.
+
+        The command is the operator's input; the visits are this step's; the prediction
+        and the automatic input, computed by ``diagnostics["deferred"]()``, are those of
+        :meth:`_step` (the same predictor state: :meth:`SubgoalPredictor.defer`).
+        """
+        a_cl = self._subgoals - x
+        norm_u = math.sqrt(float(u @ u))
+        norm_sq = _add_reduce(a_cl * a_cl, 1)
+        deferred = self._predictor.defer(u, self._last, a_cl, norm_u, norm_sq)
+        visited: int | None = None
+        if not self._far(norm_sq, -1):
+            scores = self._visit_scores(a_cl)
+            scores[self._last] = np.inf
+            j = int(scores.argmin())
+            if scores[j] <= 1.0:
+                self._on_visit(j)
+                visited = j
+        memo: dict[str, Any] = {}
+
+        def later() -> dict[str, Any]:
+            if not memo:
+                pred = deferred.get()
+                memo.update(target=pred.target, p_star=pred.p_star,
+                            probabilities=pred.probabilities, theta=pred.theta,
+                            u_auto=self._toward(a_cl[pred.target], u)[1])
+            return memo
+
+        return u, {"authority": 0.0, "last": self._last, "visited": visited,
+                   "in_aehr": False, "subgoals": self._snapshot, "adjusted": None,
+                   "deferred": later}
+
+    def _far(self, norm_sq: FloatArray, skip: int) -> bool:
+        """Whether ``x`` is provably outside every candidate's visit region.
+
+        Candidates: all subgoals but the last visited one and ``skip`` (the target in
+        bsc_sa mode; -1: none). By :func:`visit_lower_bounds`; ``False`` when unsure
+        (or under the tolerance rule), and then the exact scores decide.
+        """
+        lower = self._visit_lower
+        if lower is None:
+            return False
+        bound = norm_sq * lower
+        bound[self._last] = np.inf
+        if skip >= 0:
+            bound[skip] = np.inf
+        return bool(_min_reduce(bound) > 1.0)
 
     def _diagnostics(
         self,

@@ -13,7 +13,8 @@ from ..envs.core import ActionCheck
 from ..shared_control import BSCConfig, BSCController, SubgoalModel
 from ..shared_control.controller import MODES
 from ..validation import check_real
-from ._plain import as_config, fresh, plain
+from ._lazy_info import PENDING, LazyInfo
+from ._plain import as_config, plain
 
 #: What ``model`` may be: the model, its :meth:`SubgoalModel.to_dict` form, or a JSON path.
 ModelLike = SubgoalModel | Mapping[str, Any] | str | os.PathLike
@@ -43,7 +44,10 @@ class BlendedSharedControl(gym.Wrapper, gym.utils.RecordConstructorArgs):
     the env's measured configuration ``info["q"]`` and nothing else — never the task's
     plan — and adds to ``info``: ``u_h``, ``target``, ``p_star``, ``theta``,
     ``authority``, ``u_auto``, ``subgoals``, ``visited``, ``in_aehr`` (fresh arrays on
-    every step).
+    every step). In ``manual`` mode nothing but the log reads the prediction, so it is
+    computed when ``info`` is first read (a :class:`~bsc_gym.wrappers._lazy_info.LazyInfo`:
+    any read fills ``target``, ``p_star``, ``theta`` and ``u_auto`` with the values an
+    eager step gives); an ``info`` nobody reads costs no prediction.
 
     The wrapper records its arguments in plain form (the model as
     :meth:`SubgoalModel.to_dict`, the config as a dict), so ``gym.make(env.spec)``
@@ -107,19 +111,34 @@ class BlendedSharedControl(gym.Wrapper, gym.utils.RecordConstructorArgs):
 
     def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
         """Blend the operator's ``action`` and step the env with the result."""
-        if self._q is None:
+        q = self._q
+        if q is None:
             raise RuntimeError("BlendedSharedControl: call reset() before step()")
-        if self._check.space is not self.action_space:  # replaced after construction
-            self._check = ActionCheck(self.action_space)  # type: ignore[arg-type]
-        u_h, _ = self._check(action)  # validated here once; the controller trusts it
-        u_b, diag = self.controller.step_validated(self._q, u_h, self.dt)
-        obs, reward, terminated, truncated, info = self.env.step(
-            u_b.astype(self.action_space.dtype))
+        space = self.action_space
+        check = self._check
+        if check.space is not space:  # replaced after construction
+            check = self._check = ActionCheck(space)  # type: ignore[arg-type]
+        u_h, _ = check(action)  # validated here once; the controller trusts it
+        u_b, diag = self.controller.step_validated(q, u_h, self.dt, defer=True)
+        obs, reward, terminated, truncated, info = self.env.step(u_b.astype(space.dtype))
         self._q = self._measured(info)
-        info.update(u_h=u_h.copy(), target=diag["target"], p_star=diag["p_star"],
-                    theta=fresh(diag["theta"]), authority=diag["authority"],
-                    u_auto=fresh(diag["u_auto"]), subgoals=np.array(diag["subgoals"]),
-                    visited=diag["visited"], in_aehr=diag["in_aehr"])
+        later = diag.get("deferred")
+        if later is None:
+            info["u_h"] = u_h.copy()
+            info["target"] = diag["target"]
+            info["p_star"] = diag["p_star"]
+            info["theta"] = diag["theta"].copy()
+            info["authority"] = diag["authority"]
+            info["u_auto"] = diag["u_auto"].copy()
+            info["subgoals"] = diag["subgoals"].copy()
+            info["visited"] = diag["visited"]
+            info["in_aehr"] = diag["in_aehr"]
+            return obs, reward, terminated, truncated, info
+        info = LazyInfo(info, lambda: _prediction_entries(later()))
+        dict.update(info, u_h=u_h.copy(), target=PENDING, p_star=PENDING, theta=PENDING,
+                    authority=diag["authority"], u_auto=PENDING,
+                    subgoals=diag["subgoals"].copy(), visited=diag["visited"],
+                    in_aehr=diag["in_aehr"])
         return obs, reward, terminated, truncated, info
 
     @staticmethod
@@ -127,3 +146,9 @@ class BlendedSharedControl(gym.Wrapper, gym.utils.RecordConstructorArgs):
         if "q" not in info:
             raise ValueError("env: info has no 'q' (the normalized configuration, DESIGN.md)")
         return np.array(info["q"], dtype=np.float64)  # a copy: the caller owns info
+
+
+def _prediction_entries(diag: Mapping[str, Any]) -> dict[str, Any]:
+    """The info entries of a deferred prediction (fresh arrays, as an eager step's)."""
+    return {"target": diag["target"], "p_star": diag["p_star"],
+            "theta": diag["theta"].copy(), "u_auto": diag["u_auto"].copy()}

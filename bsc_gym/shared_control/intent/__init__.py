@@ -2,7 +2,7 @@
 
 from .dade import ZERO_TOL, angles_from, closed_loop_actions, dade_angles, dade_weights
 from .estm import estm, uniform_transitions
-from .predictor import Prediction, SubgoalPredictor, combine
+from .predictor import DeferredPrediction, Prediction, SubgoalPredictor, combine
 from .transitions import (
     TransitionCycle,
     TransitionLearner,
@@ -20,6 +20,7 @@ from .visits import (
 )
 
 __all__ = [
+    "DeferredPrediction",
     "Prediction",
     "SubgoalPredictor",
     "TransitionCycle",

@@ -12,6 +12,9 @@ from ...validation import FloatArray, as_array, clip
 #: Vectors shorter than this (normalized units) have no direction.
 ZERO_TOL = 1e-9
 
+_add_reduce = np.add.reduce
+_min_reduce = np.minimum.reduce
+
 
 def closed_loop_actions(x: ArrayLike, subgoals: ArrayLike) -> FloatArray:
     """Directions of a P controller toward each subgoal, ``a_CL_j = lambda_j - x``."""
@@ -21,21 +24,29 @@ def closed_loop_actions(x: ArrayLike, subgoals: ArrayLike) -> FloatArray:
 
 
 def angles_from(action: FloatArray, a_cl: FloatArray, zero_tol: float = ZERO_TOL,
-                norm_a: float | None = None) -> FloatArray:
+                norm_a: float | None = None, norm_sq: FloatArray | None = None) -> FloatArray:
     """Angles between ``action (m,)`` and each row of ``a_cl (n, m)`` (no validation).
 
     Degenerate pairs (either vector shorter than ``zero_tol``) get ``pi``: already being
     at a subgoal, or giving no input, is no evidence of seeking it. ``norm_a``: the
-    caller's ``sqrt(action @ action)`` when it has it (the same float).
+    caller's ``sqrt(action @ action)`` when it has it (the same float); ``norm_sq``: its
+    ``(a_cl * a_cl).sum(axis=1)`` (the same array).
+
+    Reductions call their ufunc directly (``np.add.reduce`` is what ``.sum`` runs): the
+    same floats without the method wrappers' cost (the per-step path).
     """
     if norm_a is None:
         norm_a = math.sqrt(float(action @ action))
     if norm_a < zero_tol:
         return np.full(a_cl.shape[0], np.pi)
-    norm_cl = np.sqrt((a_cl * a_cl).sum(axis=1))
-    cos = (a_cl @ action) / (np.maximum(norm_cl, zero_tol) * norm_a)
-    theta = np.arccos(clip(cos, -1.0, 1.0))
-    if norm_cl.min() < zero_tol:
+    if norm_sq is None:
+        norm_sq = _add_reduce(a_cl * a_cl, 1)
+    norm_cl = np.sqrt(norm_sq)
+    degenerate = _min_reduce(norm_cl) < zero_tol
+    # max(norm_cl, zero_tol) is norm_cl itself when no row is degenerate
+    floor = np.maximum(norm_cl, zero_tol) if degenerate else norm_cl
+    theta = np.arccos(clip((a_cl @ action) / (floor * norm_a), -1.0, 1.0))
+    if degenerate:
         theta[norm_cl < zero_tol] = np.pi
     return theta
 

@@ -2,6 +2,7 @@
 
 
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -34,12 +35,33 @@ def combine(theta: FloatArray, prior: FloatArray) -> Prediction:
     to zero the prior alone decides.
     """
     w = prior * np.exp(-theta)
-    total = float(w.sum())
+    total = float(np.add.reduce(w))  # what w.sum() runs, without its wrapper
     if total <= 0.0:
         w, total = prior.copy(), float(prior.sum())
     p = w / total
     k = int(p.argmax())
     return Prediction(k, float(p[k]), p, theta)
+
+
+class DeferredPrediction:
+    """A :class:`Prediction` computed when first read (:meth:`SubgoalPredictor.defer`).
+
+    For a caller that only logs the prediction (manual mode): the work is done by the
+    first :meth:`get`, whenever that comes, with the inputs of the step it stands for.
+    """
+
+    __slots__ = ("_make", "_value")
+
+    def __init__(self, make: Callable[[], Prediction]) -> None:
+        self._make: Callable[[], Prediction] | None = make
+        self._value: Prediction | None = None
+
+    def get(self) -> Prediction:
+        """The prediction (computed on the first call)."""
+        if self._value is None:
+            assert self._make is not None
+            self._value, self._make = self._make(), None
+        return self._value
 
 
 class SubgoalPredictor:
@@ -66,16 +88,26 @@ class SubgoalPredictor:
         ).copy()
         self.zero_tol = float(zero_tol)
         self._uniform = np.full(n, 1.0 / n)
-        self.previous: Prediction | None = None
+        self._previous: Prediction | DeferredPrediction | None = None
 
     @property
     def n(self) -> int:
         """Number of subgoals."""
         return int(self.subgoals.shape[0])
 
+    @property
+    def previous(self) -> Prediction | None:
+        """The prediction of the last step with input since :meth:`reset`, or ``None``."""
+        prev = self._previous
+        return prev.get() if isinstance(prev, DeferredPrediction) else prev
+
+    @previous.setter
+    def previous(self, value: Prediction | None) -> None:
+        self._previous = value
+
     def reset(self) -> None:
         """Forget the previous prediction."""
-        self.previous = None
+        self._previous = None
 
     def predict(self, x: ArrayLike, action: ArrayLike, last: int | None) -> Prediction:
         """Predict the target subgoal from position ``x``, ``action`` and last visited ``last``.
@@ -102,22 +134,45 @@ class SubgoalPredictor:
         last: int | None,
         a_cl: FloatArray | None = None,
         norm: float | None = None,
+        norm_sq: FloatArray | None = None,
     ) -> Prediction:
         """:meth:`predict` without argument validation, for callers that validated.
 
         ``a_cl`` may pass the precomputed ``subgoals - x``, ``norm`` the action's
-        ``sqrt(action @ action)``.
+        ``sqrt(action @ action)``, ``norm_sq`` the rows' ``(a_cl * a_cl).sum(axis=1)``.
         """
         if norm is None:
             norm = math.sqrt(float(action @ action))
         has_input = norm >= self.zero_tol
-        if not has_input and self.previous is not None:
-            return self.previous
+        if not has_input and self._previous is not None:
+            return self.previous  # type: ignore[return-value]
         if a_cl is None:
             a_cl = self.subgoals - x
-        theta = angles_from(action, a_cl, self.zero_tol, norm)
+        theta = angles_from(action, a_cl, self.zero_tol, norm, norm_sq)
         prior = self._uniform if last is None else self.transition_matrix[last]
         pred = combine(theta, prior)
         if has_input:
-            self.previous = pred
+            self._previous = pred
         return pred
+
+    def defer(self, action: FloatArray, last: int | None, a_cl: FloatArray, norm: float,
+              norm_sq: FloatArray | None = None) -> DeferredPrediction:
+        """:meth:`predict_unchecked`, computed when first read: same results, same state.
+
+        The step's inputs are kept (``action``, ``a_cl`` and ``norm_sq`` by reference: the
+        caller must not modify them afterwards; the prior row is copied), so the result
+        is the one this step would have had, whenever it is read. A step without input
+        stands for the previous prediction, as in :meth:`predict_unchecked`.
+        """
+        has_input = norm >= self.zero_tol
+        prev = self._previous
+        if not has_input and prev is not None:
+            return prev if isinstance(prev, DeferredPrediction) else DeferredPrediction(
+                lambda: prev)
+        prior = (self._uniform if last is None else self.transition_matrix[last]).copy()
+        tol = self.zero_tol
+        deferred = DeferredPrediction(
+            lambda: combine(angles_from(action, a_cl, tol, norm, norm_sq), prior))
+        if has_input:
+            self._previous = deferred
+        return deferred
