@@ -150,7 +150,7 @@ class InspectionTask:
                               for a, b in zip(self.path[:-1], self.path[1:], strict=True)]
         best = math.inf
         for a, ab, ab_sq in self._segments:
-            t = float((p - a) @ ab) / ab_sq
+            t = float((p - a).dot(ab)) / ab_sq  # the kernel of `@` on two vectors
             t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)  # min(max(t, 0), 1)
             v = p - (a + t * ab)
             best = min(best, math.sqrt(v.dot(v)))  # np.linalg.norm's arithmetic

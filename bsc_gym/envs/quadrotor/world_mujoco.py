@@ -104,12 +104,12 @@ class QuadrotorWorld(RendersOffscreen):
     def apply(self, command: FloatArray) -> State:
         """Fly ``command`` = ``(v_x, v_z, omega_y)`` in [-1, 1] for one control period."""
         d = self.data
-        qpos, qvel = d.qpos, d.qvel
-        qa, va = self._qadr, self._vadr
+        qvel = d.qvel.tolist()
+        va = self._vadr
         command = np.asarray(command, dtype=np.float64)
         cx, cz, cw = command.tolist()
-        left, right = self.inner.thrust_pair(cx, cz, cw, qvel.item(va[0]), qvel.item(va[1]),
-                                             qpos.item(qa[2]), qvel.item(va[2]))
+        left, right = self.inner.thrust_pair(cx, cz, cw, qvel[va[0]], qvel[va[1]],
+                                             d.qpos.item(self._qadr[2]), qvel[va[2]])
         ctrl = d.ctrl
         ctrl[0] = left
         ctrl[1] = right

@@ -94,7 +94,7 @@ class Polyline:
         p = np.asarray(p, dtype=np.float64)
         p0, p1 = p.tolist()
         for a, ab, length, length_sq, a0, a1, ab0, ab1 in self.segments:
-            t = float((p - a) @ ab) / length_sq
+            t = float((p - a).dot(ab)) / length_sq  # the kernel of `@` on vectors
             t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)  # min(max(t, 0), 1)
             d = _norm(np.array([p0 - (a0 + t * ab0), p1 - (a1 + t * ab1)]))
             if d < best:
@@ -171,6 +171,7 @@ class SurfaceTask:
         self.config = config if config is not None else SurfaceTaskConfig()
         self.corners = np.asarray(self.config.corners_m, dtype=np.float64)
         self._polyline = Polyline(self.corners)
+        self._corner, self._end = self.corners[1], self.corners[2]  # rows, read per step
         self.length = float(np.sum(np.linalg.norm(np.diff(self.corners, axis=0), axis=1)))
         self.action_space = gym.spaces.Box(-1.0, 1.0, (6,), dtype=np.float32)
         self.observation_space = gym.spaces.Box(-OBS_BOUND, OBS_BOUND, (OBS_DIM,),
@@ -252,7 +253,6 @@ class SurfaceTask:
         events: list[str] = []
         force = float(state.sensors["force"][2])
         u, s, _h = self._coords(state)
-        uv = np.array([u, s])
         drawing = bool(state.sensors["in_contact"]) and force > cfg.draw_threshold_n
         if drawing and not self.touched:
             self.touched = True
@@ -272,13 +272,14 @@ class SurfaceTask:
                 met.steps_within_band += 1
                 band = 1.0
         if drawing and not self.done:
+            uv = np.array([u, s])
             dist, along = self._polyline.distance(uv)
             self.trace.append((u, s))
             met.trace_points += 1
             met.deviation_sum_m += dist
             n0, n1, n2 = self.surface.normal_xyz(u, s)
             n_in = np.array([-n0, -n1, -n2])  # -surface.normal(u, s)
-            cos = float(state.sensors["R"][:, 2] @ n_in)
+            cos = float(state.sensors["R"][:, 2].dot(n_in))  # `@`'s kernel, less overhead
             cos = -1.0 if cos < -1.0 else (1.0 if cos > 1.0 else cos)  # np.clip to [-1, 1]
             met.normal_error_sum_deg += math.degrees(math.acos(cos))
             outside = dist > cfg.region_half_width_m
@@ -290,10 +291,10 @@ class SurfaceTask:
             if along > met.progress_m and not outside:
                 progress = along - met.progress_m
                 met.progress_m = along
-            if not self.corner_reached and _norm(uv - self.corners[1]) <= cfg.reach_m:
+            if not self.corner_reached and _norm(uv - self._corner) <= cfg.reach_m:
                 self.corner_reached = True
                 events.append("corner")
-            if self.corner_reached and _norm(uv - self.corners[2]) <= cfg.reach_m:
+            if self.corner_reached and _norm(uv - self._end) <= cfg.reach_m:
                 self.done = True
                 met.completion_time_s = state.t - self._t0
                 events += ["path_complete", "cycle_complete"]
