@@ -172,6 +172,7 @@ def test_compiled_sums_match_numpy():
     import numpy as np
 
     from bsc_gym.envs.excavator import soil_kernels as k
+    from bsc_gym.envs.excavator.soil_params import PAIRWISE_BLOCK
 
     rng = np.random.default_rng(0)
     for trial in range(300):
@@ -186,7 +187,7 @@ def test_compiled_sums_match_numpy():
         r1 = r0 + int(rng.integers(1, 5))
         edges = np.linspace(0, nx, bins + 1).astype(np.int64)
         starts, widths = np.ascontiguousarray(edges[:-1]), np.diff(edges).astype(float)
-        if widths.max() > k.PAIRWISE_BLOCK + 1:
+        if widths.max() > PAIRWISE_BLOCK + 1:
             continue  # SoilGrid.profile leaves these to numpy
         out = np.empty(bins)
         k.profile_bins(h, r0, r1, starts, widths, np.empty(nx), out)

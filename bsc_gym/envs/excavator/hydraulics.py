@@ -23,7 +23,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from ...validation import FloatArray, as_vector, check_real, clip
 
@@ -66,6 +65,14 @@ def valve(u: FloatArray, deadband: FloatArray) -> FloatArray:
 class Hydraulics:
     """Valves and spool lag of all axes; the servo half lives in the MuJoCo model.
 
+    Plain Python on floats, not numba: four axes are a few microseconds of arithmetic,
+    while compiling them cost a fresh process about a second of CPU (numba's import and
+    its first compilation; issue #18, cold start). Element by element these are the IEEE
+    operations of the vectorised description (:func:`valve` of ``u`` clipped to
+    [-1, 1], the spool lag, the servo's inputs), in the same order, so the trajectories
+    are bit-identical to the compiled kernels they replace (golden digests) and to the
+    numpy form (tested).
+
     Args:
         axes: one :class:`AxisConfig` per axis.
         dt: control period [s].
@@ -83,36 +90,91 @@ class Hydraulics:
             [1.0 - math.exp(-dt / a.tau_s) if a.tau_s > 0 else 1.0 for a in axes])
         # the servo target may run ahead of the joint by at most this (anti-windup) [rad]
         self.windup = 1.5 * self.torque / self.kp
-        self.rate = np.zeros(len(axes))
+        # per axis, as floats: deadband, 1 - deadband, alpha, max rate, kv, torque
+        self._spool = tuple(zip(self.deadband.tolist(), (1.0 - self.deadband).tolist(),
+                                self.alpha.tolist(), self.max_rate.tolist(),
+                                self.kv.tolist(), self.torque.tolist(), strict=True))
+        # per axis: windup, 10 % of the rate, 95 % of the torque (the stall thresholds)
+        self._stall = tuple(zip(self.windup.tolist(), (0.1 * self.max_rate).tolist(),
+                                (0.95 * self.torque).tolist(), strict=True))
+        self._rate = [0.0] * len(axes)
+
+    @property
+    def rate(self) -> FloatArray:
+        """Joint rate commands [rad/s] after the spool lag (a copy)."""
+        return np.array(self._rate)
 
     def reset(self) -> None:
         """Valves closed, spools at rest."""
-        self.rate = np.zeros(len(self.axes))
+        self._rate = [0.0] * len(self.axes)
 
     def command(self, u: FloatArray) -> FloatArray:
         """Advance the spool lag one control period; return joint rate commands [rad/s]."""
         n = len(self.axes)
-        u = np.ascontiguousarray(as_vector("u", u, n))
-        rate = self.rate.copy()
-        # the servo inputs land in scratch arrays (one kernel serves both methods)
-        _actuate(u, rate, self.max_rate, self.deadband, self.alpha, self.kv, self.torque,
-                 np.zeros(2 * n), 0, n, np.zeros((n, 2)))
-        self.rate = rate
-        return rate
+        u = as_vector("u", u, n)  # finite
+        # the servo inputs land in scratch arrays (one loop serves both methods)
+        self.actuate(u, np.zeros(2 * n), 0, n, np.zeros((n, 2)))
+        return self.rate
 
     def actuate(self, u: FloatArray, ctrl: FloatArray, servo: int, ff: int,
                 forcerange: FloatArray) -> bool:
-        """:meth:`command` (in place, ``u`` a float64 vector) and the servo's inputs.
+        """:meth:`command` (``u`` a float vector) and the servo's inputs.
 
         Returns False (and changes nothing) if ``u`` is not finite.
 
         Writes the rates to ``ctrl[servo:servo + n]``, their velocity feed-forward
         ``kv * rate`` to ``ctrl[ff:ff + n]``, and the torque limits less the feed-forward
         to rows ``servo:servo + n`` of ``forcerange`` (MuJoCo's ``data.ctrl`` and
-        ``model.actuator_forcerange``), in one compiled call.
+        ``model.actuator_forcerange``).
+
+        Per axis the IEEE operations of the vectorised form: :func:`valve` of ``u``
+        clipped to [-1, 1], ``rate + alpha * (max_rate * valve - rate)``, with
+        ``np.sign`` (0 at 0) and ``abs`` resolved by the sign of ``u`` (``sign * mag``
+        is ``mag``, ``-mag`` or ``0 * 0``) and ``min``/``max`` written as the
+        conditionals they are (``max(a, b)`` is ``b if b > a else a``).
         """
-        return _actuate(u, self.rate, self.max_rate, self.deadband, self.alpha, self.kv,
-                 self.torque, ctrl, servo, ff, forcerange)
+        values = u.tolist()
+        rate = self._rate
+        spool = self._spool
+        out: list[float] = []
+        feed: list[float] = []
+        limits: list[tuple[float, float]] = []
+        for i in range(len(rate)):
+            db, span, alpha, max_rate, kv, torque = spool[i]
+            ui, r = values[i], rate[i]
+            if ui > 0.0:
+                if ui > 1.0:  # clipped to 1
+                    if ui == math.inf:
+                        return False
+                    ui = 1.0
+                mag = (ui - db) / span
+                mag = 0.0 if 0.0 > mag else (1.0 if 1.0 < mag else mag)
+                r = r + alpha * (max_rate * mag - r)
+            elif ui < 0.0:
+                if ui < -1.0:  # clipped to -1
+                    if ui == -math.inf:
+                        return False
+                    ui = -1.0
+                mag = (-ui - db) / span  # abs(u)
+                mag = 0.0 if 0.0 > mag else (1.0 if 1.0 < mag else mag)
+                r = r + alpha * (max_rate * -mag - r)
+            elif ui == 0.0:  # sign 0
+                r = r + alpha * (max_rate * (0.0 * 0.0) - r)
+            else:  # nan
+                return False
+            f = kv * r
+            out.append(r)
+            feed.append(f)
+            limits.append((-torque - f, torque - f))
+        self._rate = out
+        n = len(out)
+        if ff == servo + n:  # MJCF order: the servos, then their feed-forwards
+            ctrl[servo: ff + n] = out + feed
+        else:
+            ctrl[servo: servo + n] = out
+            ctrl[ff: ff + n] = feed
+        forcerange[servo: servo + n] = limits
+        return True
 
     def after_step(self, act: FloatArray, q: FloatArray, qd: FloatArray,
                    force: FloatArray, servo: int, ff: int, stalled: FloatArray) -> None:
@@ -121,44 +183,25 @@ class Hydraulics:
         Clips ``act`` (the integrated targets) to ``q +- windup``; ``stalled[i]`` is
         whether axis ``i`` is commanded (> 10 % of its rate) yet slow (< 20 % of the
         commanded rate ``qd``) at its torque limit (``force[servo + i] + force[ff + i]``,
-        >= 95 %): the relief valve holds it.
+        >= 95 %): the relief valve holds it. Either array is written only where it
+        changes.
         """
-        _after_step(act, q, qd, force, servo, ff, self.windup, self.rate, self.max_rate,
-                    self.torque, stalled)
-
-
-@njit(cache=True)
-def _actuate(u, rate, max_rate, deadband, alpha, kv, torque, ctrl, servo, ff,
-             forcerange):  # pragma: no cover
-    """Valves, spool lag (``rate`` in place), then the servo's rate/feed-forward/limits.
-
-    :func:`valve` of ``u`` clipped to [-1, 1], with the same IEEE operations, element by
-    element, as the vectorised form (``np.sign`` of 0 is 0). Returns False, touching
-    nothing, if ``u`` is not finite.
-    """
-    for i in range(rate.size):
-        if not math.isfinite(u[i]):
-            return False
-    for i in range(rate.size):
-        ui = min(max(u[i], -1.0), 1.0)
-        mag = min(max((abs(ui) - deadband[i]) / (1.0 - deadband[i]), 0.0), 1.0)
-        sign = 1.0 if ui > 0.0 else (-1.0 if ui < 0.0 else 0.0)
-        rate[i] = rate[i] + alpha[i] * (max_rate[i] * (sign * mag) - rate[i])
-        f = kv[i] * rate[i]
-        ctrl[servo + i] = rate[i]
-        ctrl[ff + i] = f
-        forcerange[servo + i, 0] = -torque[i] - f
-        forcerange[servo + i, 1] = torque[i] - f
-    return True
-
-
-@njit(cache=True)
-def _after_step(act, q, qd, force, servo, ff, windup, rate, max_rate, torque,
-                stalled):  # pragma: no cover
-    """Anti-windup clip of ``act`` and the stall test (:meth:`Hydraulics.after_step`)."""
-    for i in range(rate.size):
-        act[i] = min(max(act[i], q[i] - windup[i]), q[i] + windup[i])
-        tau = force[servo + i] + force[ff + i]
-        r = abs(rate[i])
-        stalled[i] = (r > 0.1 * max_rate[i]) and (abs(qd[i]) < 0.2 * r) and (
-            abs(tau) >= 0.95 * torque[i])
+        a, qs, qds, tau = act.tolist(), q.tolist(), qd.tolist(), force.tolist()
+        rate = self._rate
+        stall_at = self._stall
+        clipped: list[float] = []
+        stall: list[bool] = []
+        for i in range(len(rate)):
+            windup, commanded, limit = stall_at[i]
+            qi, ai = qs[i], a[i]
+            lo, hi = qi - windup, qi + windup
+            ai = lo if lo > ai else ai  # min(max(a, lo), hi)
+            clipped.append(hi if hi < ai else ai)
+            r = abs(rate[i])
+            stall.append(r > commanded and abs(qds[i]) < 0.2 * r
+                         and abs(tau[servo + i] + tau[ff + i]) >= limit)
+        n = len(clipped)
+        if clipped != a[:n]:  # the clip returns a itself or a bound that differs from it
+            act[:n] = clipped
+        if stall != stalled[:n].tolist():
+            stalled[:n] = stall

@@ -26,13 +26,13 @@ from __future__ import annotations
 import bisect
 import math
 from dataclasses import dataclass
+from types import ModuleType
 from typing import Any
 
 import numpy as np
 
 from ...validation import FloatArray, check_int, check_real
-from . import soil_kernels as kernels
-from .soil_kernels import cut_swept, relax_tiles
+from . import soil_params as layout
 
 G = 9.81  # [m/s²]
 #: A cell whose height moved less than this in a relaxation call has settled [m]; the
@@ -40,6 +40,28 @@ G = 9.81  # [m/s²]
 SETTLED_M = 1e-5
 #: Edge of the square tiles [cells] that track where the soil is unsettled.
 TILE = 8
+#: Margin [m] below the lower end of an edge's move that the soil must stay under for
+#: the move to cut nothing without asking the kernel: the edge height the cut
+#: interpolates (:func:`~.soil_kernels.cut_swept`) undershoots the lower end by rounding
+#: only (~1e-16 m), far less than this.
+ABOVE_SOIL_M = 1e-9
+
+_COMPILED: ModuleType | None = None
+
+
+def compiled() -> ModuleType:
+    """:mod:`.soil_kernels`, imported on first use: numba and the kernels' compilation.
+
+    A grid whose soil is never touched (the bucket above it, nothing poured, nothing
+    unsettled) needs no kernel, so a fresh process that only moves the arm pays for no
+    compilation (issue #18, cold start); the first cut, pour or relaxation compiles them.
+    """
+    global _COMPILED
+    if _COMPILED is None:
+        from . import soil_kernels
+
+        _COMPILED = soil_kernels
+    return _COMPILED
 
 
 @dataclass(frozen=True)
@@ -259,26 +281,29 @@ class SoilGrid:
         self.version = 0
         self._volume_key = -1
         self._volume = 0.0
-        g = np.zeros(kernels.N_PARAMS)
+        self._top_key = -1
+        self._top = 0.0
+        self._top_seen = self.version  # a fresh grid takes its maximum at once
+        g = np.zeros(layout.N_PARAMS)
         cell = max(spec.dx_m, spec.dy_m)
-        g[kernels.G_X0], g[kernels.G_Y0] = spec.x0_m, spec.y0_m
-        g[kernels.G_DX], g[kernels.G_DY] = spec.dx_m, spec.dy_m
-        g[kernels.G_FLOOR] = spec.floor_z_m
-        g[kernels.G_HALF_W] = 0.5 * config.bucket_width_m
-        g[kernels.G_HALF_CELL] = 0.5 * cell
-        g[kernels.G_AREA] = spec.cell_area_m2
-        g[kernels.G_PAD_CUT] = 0.5 * config.bucket_width_m + 1 * cell  # _edge_window(.., 1)
-        g[kernels.G_MAX_X], g[kernels.G_MAX_Y] = self.max_step_x, self.max_step_y
-        g[kernels.G_TOL] = SETTLED_M
-        g[kernels.G_X_LO] = spec.x0_m - 0.5 * spec.dx_m  # contains_xy's bounds
-        g[kernels.G_X_HI] = spec.x0_m + (spec.nx - 0.5) * spec.dx_m
-        g[kernels.G_Y_LO] = spec.y0_m - 0.5 * spec.dy_m
-        g[kernels.G_Y_HI] = spec.y0_m + (spec.ny - 0.5) * spec.dy_m
-        #: Grid and soil constants for the compiled per-step kernels (``soil_kernels.G_*``).
+        g[layout.G_X0], g[layout.G_Y0] = spec.x0_m, spec.y0_m
+        g[layout.G_DX], g[layout.G_DY] = spec.dx_m, spec.dy_m
+        g[layout.G_FLOOR] = spec.floor_z_m
+        g[layout.G_HALF_W] = 0.5 * config.bucket_width_m
+        g[layout.G_HALF_CELL] = 0.5 * cell
+        g[layout.G_AREA] = spec.cell_area_m2
+        g[layout.G_PAD_CUT] = 0.5 * config.bucket_width_m + 1 * cell  # _edge_window(.., 1)
+        g[layout.G_MAX_X], g[layout.G_MAX_Y] = self.max_step_x, self.max_step_y
+        g[layout.G_TOL] = SETTLED_M
+        g[layout.G_X_LO] = spec.x0_m - 0.5 * spec.dx_m  # contains_xy's bounds
+        g[layout.G_X_HI] = spec.x0_m + (spec.nx - 0.5) * spec.dx_m
+        g[layout.G_Y_LO] = spec.y0_m - 0.5 * spec.dy_m
+        g[layout.G_Y_HI] = spec.y0_m + (spec.ny - 0.5) * spec.dy_m
+        #: Grid and soil constants for the compiled per-step kernels (``soil_params.G_*``).
         self.params = g
         self._profile_key: tuple[int, int, float] | None = None
         self._profile = np.zeros(0)
-        self._profile_layout: dict[tuple[int, float], tuple[int, int, Any, Any]] = {}
+        self._profile_layout: dict[tuple[int, float], tuple[int, int, Any, Any, bool]] = {}
 
     # -------------------------------------------------------------- bookkeeping
     def volume_m3(self) -> float:
@@ -292,15 +317,49 @@ class SoilGrid:
         """Soil mass in the container."""
         return self.volume_m3() * self.config.density_kg_m3
 
+    def top_m(self) -> float:
+        """Highest soil height [m] (cached until the heights change)."""
+        if self._top_key != self.version:
+            self._top = float(self.h.max())
+            self._top_key = self.version
+        return self._top
+
+    def _known_top(self) -> float:
+        """:meth:`top_m` where it is cheap to keep, else ``inf`` (an upper bound too).
+
+        The maximum is taken on a fresh grid and once the heights have stayed unchanged
+        from one call to the next (the bucket in the air, the soil settled), not on
+        every step of a dig that changes them (where the kernels run anyway).
+        """
+        if self._top_key == self.version:
+            return self._top
+        if self._top_seen == self.version:
+            return self.top_m()
+        self._top_seen = self.version
+        return math.inf
+
+    def _above_soil(self, z0: float, z1: float) -> bool:
+        """Whether an edge moving between heights ``z0`` and ``z1`` stays above all soil.
+
+        Then it buries in nothing and cuts nothing (``h - z > 0`` nowhere), so the
+        kernels would return 0; :data:`ABOVE_SOIL_M` covers the rounding of the edge
+        height they interpolate. False where the top is not known (:meth:`_known_top`).
+        """
+        return self._known_top() < min(z0, z1) - ABOVE_SOIL_M
+
     def window(self, x_lo: float, x_hi: float, y_lo: float, y_hi: float,
                margin: int = 1) -> tuple[int, int, int, int]:
         """Row/column bounds ``(r0, r1, c0, c1)`` (exclusive) of the cells over a box.
 
         ``floor``/``ceil`` of the box's edges in cells, widened by ``margin`` and clipped
-        to the grid (compiled: :func:`~.soil_kernels.window`).
+        to the grid (the expressions of the compiled :func:`~.soil_kernels.window`).
         """
-        return kernels.window(float(x_lo), float(x_hi), float(y_lo), float(y_hi), margin,
-                              self.params, self.spec.ny, self.spec.nx)
+        s = self.spec
+        c0 = int(math.floor((float(x_lo) - s.x0_m) / s.dx_m)) - margin
+        c1 = int(math.ceil((float(x_hi) - s.x0_m) / s.dx_m)) + margin + 1
+        r0 = int(math.floor((float(y_lo) - s.y0_m) / s.dy_m)) - margin
+        r1 = int(math.ceil((float(y_hi) - s.y0_m) / s.dy_m)) + margin + 1
+        return max(r0, 0), min(r1, s.ny), max(c0, 0), min(c1, s.nx)
 
     def _mark(self, r0: int, r1: int, c0: int, c1: int) -> None:
         """Rows ``r0:r1``, columns ``c0:c1`` may be out of equilibrium: unsettle their tiles.
@@ -329,12 +388,14 @@ class SoilGrid:
         ``reach_cells`` on either side: the edge's own slot is already cut down to it, so
         the undisturbed soil next to it is what it is buried in.
         """
+        if self._known_top() <= center[2]:  # no cell above the edge: h - z > 0 nowhere
+            return 0.0
         cell = max(self.spec.dx_m, self.spec.dy_m)
         pad = 0.5 * self.config.bucket_width_m + (reach_cells + 1) * cell  # _edge_window's
-        return float(kernels.edge_depth(self.h, self.x, self.y, self.params,
-                                        np.ascontiguousarray(center, dtype=np.float64),
-                                        np.ascontiguousarray(lateral, dtype=np.float64),
-                                        pad, (reach_cells + 0.5) * cell))
+        return float(compiled().edge_depth(self.h, self.x, self.y, self.params,
+                                           np.ascontiguousarray(center, dtype=np.float64),
+                                           np.ascontiguousarray(lateral, dtype=np.float64),
+                                           pad, (reach_cells + 0.5) * cell))
 
     def cut(self, center0: FloatArray, center1: FloatArray, lateral: FloatArray,
             room_m3: float) -> float:
@@ -348,14 +409,16 @@ class SoilGrid:
             return 0.0
         p0 = np.ascontiguousarray(center0, dtype=np.float64)
         p1 = np.ascontiguousarray(center1, dtype=np.float64)
+        if self._above_soil(p0[2], p1[2]):
+            return 0.0
         r0, r1, c0, c1 = self._edge_window(p0, p1, 1)
         if r0 >= r1 or c0 >= c1:
             return 0.0
         s = self.spec
-        vol = float(cut_swept(self.h, self.x, self.y, r0, r1, c0, c1, p0, p1,
-                              np.ascontiguousarray(lateral, dtype=np.float64),
-                              0.5 * self.config.bucket_width_m, 0.5 * max(s.dx_m, s.dy_m),
-                              s.floor_z_m, room_m3, s.cell_area_m2, self._scratch))
+        vol = float(compiled().cut_swept(
+            self.h, self.x, self.y, r0, r1, c0, c1, p0, p1,
+            np.ascontiguousarray(lateral, dtype=np.float64), 0.5 * self.config.bucket_width_m,
+            0.5 * max(s.dx_m, s.dy_m), s.floor_z_m, room_m3, s.cell_area_m2, self._scratch))
         if vol > 0.0:
             self._mark(r0, r1, c0, c1)
             self.version += 1
@@ -393,8 +456,9 @@ class SoilGrid:
         self.cells_relaxed = 0
         if self.config.relax_passes == 0 or not self.tiles.any():
             return
-        visited, changed = relax_tiles(self.h, self.tiles, self._moved, TILE, self.max_step_x,
-                                       self.max_step_y, self.config.relax_passes, SETTLED_M)
+        visited, changed = compiled().relax_tiles(
+            self.h, self.tiles, self._moved, TILE, self.max_step_x, self.max_step_y,
+            self.config.relax_passes, SETTLED_M)
         self.cells_relaxed = int(visited)
         if changed:
             self.version += 1
@@ -414,11 +478,12 @@ class SoilGrid:
         Returns:
             ``(cut, bucket content after, to truck, to trench, lost)`` [m³].
         """
-        if not cut_ok and bucket_m3 <= retained_m3 and not self.tiles.any():
+        no_cut = not cut_ok or room_m3 <= 0.0 or self._above_soil(center0[2], center1[2])
+        if no_cut and bucket_m3 <= retained_m3 and not self.tiles.any():
             # nothing to cut, pour or relax: what the kernel would return, without it
             self.cells_relaxed = 0
             return 0.0, (0.0 if bucket_m3 < 1e-12 else bucket_m3), 0.0, 0.0, 0.0
-        cut, bucket, to_truck, to_trench, to_lost, visited, changed = kernels.soil_step(
+        cut, bucket, to_truck, to_trench, to_lost, visited, changed = compiled().soil_step(
             self.h, self.x, self.y, self.tiles, TILE, self.config.relax_passes, self.params,
             center0, center1, lateral, cut_ok, room_m3, bucket_m3, retained_m3, pour_max_m3,
             truck_box, self._scratch, self._moved)
@@ -435,20 +500,25 @@ class SoilGrid:
         key = (self.version, n, y_half_width_m)
         if self._profile_key == key:
             return self._profile
-        layout = self._profile_layout.get((n, y_half_width_m))
-        if layout is None:
+        bins = self._profile_layout.get((n, y_half_width_m))
+        if bins is None:
             rows = np.flatnonzero(np.abs(self.y - float(self.y.mean())) <= y_half_width_m)
             edges = np.linspace(0, self.spec.nx, n + 1).astype(np.int64)
-            layout = (int(rows[0]), int(rows[-1]) + 1, np.ascontiguousarray(edges[:-1]),
-                      np.diff(edges).astype(float))
-            self._profile_layout[(n, y_half_width_m)] = layout
-        r0, r1, starts, widths = layout
-        if 1.0 <= widths.min() and widths.max() <= kernels.PAIRWISE_BLOCK + 1:
-            # the strip's mean over rows, then the bins' means: compiled
+            widths = np.diff(edges).astype(float)
+            # the compiled bins take widths 1..PAIRWISE_BLOCK + 1 (else numpy's own)
+            fits = bool(1.0 <= widths.min() and widths.max() <= layout.PAIRWISE_BLOCK + 1)
+            bins = (int(rows[0]), int(rows[-1]) + 1, np.ascontiguousarray(edges[:-1]),
+                    widths, fits)
+            self._profile_layout[(n, y_half_width_m)] = bins
+        r0, r1, starts, widths, fits = bins
+        if fits and _COMPILED is not None:
+            # the strip's mean over rows, then the bins' means, compiled once the soil
+            # kernels are (before, numpy's own: bit-identical, tested)
             self._profile = np.empty(n)
-            kernels.profile_bins(self.h, r0, r1, starts, widths, self._scratch[0],
-                                 self._profile)
-        else:  # empty bins (more bins than columns: numpy's warnings) or very wide ones
+            _COMPILED.profile_bins(self.h, r0, r1, starts, widths, self._scratch[0],
+                                   self._profile)
+        else:  # not compiled yet, empty bins (more bins than columns: numpy's warnings)
+            # or very wide ones
             self._profile = np.add.reduceat(self.h[r0:r1].mean(axis=0), starts) / widths
         self._profile_key = key
         return self._profile

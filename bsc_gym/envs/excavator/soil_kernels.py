@@ -12,6 +12,25 @@ import math
 
 from numba import njit
 
+from .soil_params import (
+    G_AREA,
+    G_DX,
+    G_DY,
+    G_FLOOR,
+    G_HALF_CELL,
+    G_HALF_W,
+    G_MAX_X,
+    G_MAX_Y,
+    G_PAD_CUT,
+    G_TOL,
+    G_X0,
+    G_X_HI,
+    G_X_LO,
+    G_Y0,
+    G_Y_HI,
+    G_Y_LO,
+)
+
 
 @njit("int64(float64[:, ::1], int64, int64, int64, int64, float64, float64)", cache=True)
 def _relax_pair(h, i0, j0, i1, j1, limit, tol):  # pragma: no cover
@@ -160,11 +179,8 @@ def cut_swept(h, xs, ys, r0, r1, c0, c1, p0, p1, lat, half_w, half_cell, floor, 
 
 
 # ------------------------------------------------------------------ per-step bookkeeping
-#: Layout of the float parameter vector ``g`` of :func:`edge_depth` and :func:`soil_step`
-#: (:attr:`~.soil.SoilGrid.params` fills it from the grid and soil configs).
-G_X0, G_Y0, G_DX, G_DY, G_FLOOR, G_HALF_W, G_HALF_CELL, G_AREA, G_PAD_CUT = range(9)
-G_MAX_X, G_MAX_Y, G_TOL, G_X_LO, G_X_HI, G_Y_LO, G_Y_HI = range(9, 16)
-N_PARAMS = 16
+#: The float parameter vector ``g`` of :func:`edge_depth` and :func:`soil_step` is laid
+#: out as :mod:`.soil_params` says.
 
 
 #: Explicit signatures on the helpers the kernels call with literal ints: without them
@@ -313,9 +329,6 @@ def soil_step(h, xs, ys, tiles, tile, passes, g, p0, p1, lat, cut_ok, room, buck
 
 
 # ------------------------------------------------------------------ numpy's sums, compiled
-#: Longest run of numpy's pairwise sum done in one block (longer runs it splits
-#: recursively, which :func:`profile_bins` does not: wider bins are left to numpy).
-PAIRWISE_BLOCK = 128
 
 
 @njit(cache=True)

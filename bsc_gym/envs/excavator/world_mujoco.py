@@ -211,6 +211,8 @@ class ExcavatorWorld(RendersOffscreen):
         self.bucket_m3 = 0.0
         self.truck_m3 = 0.0
         self.lost_m3 = 0.0
+        self._payload_kg = math.nan  # write both afresh
+        self._soil_force_zero = False
         self._set_payload()
         self._set_soil_force(0.0, np.zeros(3))
         mujoco.mj_forward(m, d)
@@ -260,7 +262,7 @@ class ExcavatorWorld(RendersOffscreen):
         """Cutting-edge centre, lateral unit vector (xy), tip direction, mouth normal."""
         d = self.data
         rot = d.xmat[self._bucket]  # row-major 3 x 3: column k is rot[k::3]
-        lx, ly = rot[1], rot[4]
+        _, lx, _, _, ly, *_ = rot.tolist()
         norm = math.hypot(lx, ly)
         lateral = np.array((lx / norm, ly / norm)) if norm > 1e-9 else np.array([0.0, 1.0])
         return d.site_xpos[self._tip].copy(), lateral, rot[0::3].copy(), -rot[2::3]
@@ -277,17 +279,34 @@ class ExcavatorWorld(RendersOffscreen):
         tip first, or leaning back while dragging) is at a small angle and cuts easily;
         the back of the bucket pushed into the soil is beyond 90° and resists hard.
         """
-        speed = math.sqrt(float(velocity @ velocity))
+        # np.dot, not @: the same BLAS ddot for two vectors (bit-identical), less dispatch
+        speed = math.sqrt(float(np.dot(velocity, velocity)))
         if speed > 1e-3:
             travel = velocity / speed
             self._travel = travel
         else:  # at rest: the last direction of travel
             travel = self._travel
-        return math.acos(max(-1.0, min(1.0, float(travel @ tip_dir))))
+        return math.acos(max(-1.0, min(1.0, float(np.dot(travel, tip_dir)))))
+
+    def _smoothed_velocity(self, move: FloatArray) -> FloatArray:
+        """The edge velocity low-passed over :data:`SOIL_FORCE_TAU_S` after a ``move``.
+
+        ``v + alpha * (move / dt - v)`` per component, on floats (the same IEEE
+        operations as on arrays, without their dispatch).
+        """
+        a, dt = self._force_alpha, self.dt
+        v0, v1, v2 = self._edge_velocity.tolist()
+        m0, m1, m2 = move.tolist()
+        return np.array((v0 + a * (m0 / dt - v0), v1 + a * (m1 / dt - v1),
+                         v2 + a * (m2 / dt - v2)))
 
     # ------------------------------------------------------------------ actuation
     def _set_payload(self) -> None:
+        """The payload body's mass and inertia from the bucket's content (if it changed)."""
         mass = max(self.bucket_m3 * self._density, 1e-6)
+        if mass == self._payload_kg:
+            return  # the model holds these values already
+        self._payload_kg = mass
         m = self.model
         m.body_mass[self._payload] = mass
         m.body_inertia[self._payload] = mass * 4e-4  # ~ a 5 cm lump [kg m²]
@@ -297,8 +316,12 @@ class ExcavatorWorld(RendersOffscreen):
 
         At the edge, shared along its direction of travel; and the same force on the
         bucket's lever against turning the buried bucket (with its edge held, the arm
-        could otherwise swivel the bucket about it).
+        could otherwise swivel the bucket about it). No force, when the model holds none
+        already, writes nothing (0 times any direction is 0).
         """
+        if force_n == 0.0 and self._soil_force_zero:
+            return
+        self._soil_force_zero = force_n == 0.0
         m = self.model
         friction = m.tendon_frictionloss
         t = self._soil_tendon0  # force_n * max(|direction|, 0.1) per axis, x y z
@@ -345,11 +368,12 @@ class ExcavatorWorld(RendersOffscreen):
         self._edge = edge = self._edge_pose()
         center1, lateral1 = edge[0], edge[1]
         move = center1 - center0
-        self._edge_velocity += self._force_alpha * (move / self.dt - self._edge_velocity)
+        self._edge_velocity = self._smoothed_velocity(move)
         room = max(scfg.bucket_capacity_m3 - self.bucket_m3, 0.0)
-        feeding = float(move @ edge[3]) > 0.0 or float(move @ edge[2]) > 0.0
-        cut_ok = feeding and float(move @ move) > MIN_CUT_STEP_M**2
-        retained = retained_volume_m3(self.mouth_angle(), scfg)
+        feeding = float(np.dot(move, edge[3])) > 0.0 or float(np.dot(move, edge[2])) > 0.0
+        cut_ok = feeding and float(np.dot(move, move)) > MIN_CUT_STEP_M**2
+        mouth = self.mouth_angle()
+        retained = retained_volume_m3(mouth, scfg)
         cut, self.bucket_m3, to_truck, to_trench, to_lost = soil.step(
             center0, center1, lateral1, cut_ok, room, self.bucket_m3, retained,
             scfg.pour_rate_m3_s * self.dt, self._truck_box)
@@ -364,9 +388,11 @@ class ExcavatorWorld(RendersOffscreen):
             "soil_force_n": force,
             "cut_depth_m": depth,
         }
-        return self._state(u, sensors)
+        return self._state(u, sensors, mouth)
 
-    def _state(self, command: FloatArray, step_sensors: dict[str, Any]) -> State:
+    def _state(self, command: FloatArray, step_sensors: dict[str, Any],
+               mouth_angle: float | None = None) -> State:
+        """The state after a reset or a step (``mouth_angle``: :meth:`mouth_angle` if known)."""
         d = self.data
         density = self.config.soil.density_kg_m3
         assert self.soil is not None
@@ -379,7 +405,7 @@ class ExcavatorWorld(RendersOffscreen):
             "fill": self.bucket_m3 / self.config.soil.bucket_capacity_m3,
             "stalled": self._stalled.copy(),
             "tip_pos": self._edge[0].copy(),
-            "mouth_angle_rad": self.mouth_angle(),
+            "mouth_angle_rad": self.mouth_angle() if mouth_angle is None else mouth_angle,
             "cut_kg": 0.0, "to_truck_kg": 0.0, "to_trench_kg": 0.0, "to_lost_kg": 0.0,
             "soil_force_n": 0.0, "cut_depth_m": 0.0,
             "trench_profile_z_m": self.soil.profile(PROFILE_BINS, self._profile_half_width),

@@ -202,14 +202,13 @@ class ExcavatorWorldV1(ExcavatorWorld):
 
         self._edge = edge = self._edge_pose()
         center1, lateral1 = edge[0], edge[1]
-        self._edge_velocity += self._force_alpha * ((center1 - center0) / self.dt -
-                                                    self._edge_velocity)
+        self._edge_velocity = self._smoothed_velocity(center1 - center0)
         swell = self._swell
         room = max(scfg.bucket_capacity_m3 - self.bucket_m3 * swell, 0.0) / swell
         move = center1 - center0
-        feeding = float(move @ edge[3]) > 0.0 or float(move @ edge[2]) > 0.0
+        feeding = float(np.dot(move, edge[3])) > 0.0 or float(np.dot(move, edge[2])) > 0.0
         cut = pushed = 0.0
-        if feeding and float(move @ move) > MIN_CUT_STEP_M**2:
+        if feeding and float(np.dot(move, move)) > MIN_CUT_STEP_M**2:
             cut, pushed = soil.cut_push(center0, center1, lateral1, room, forward)
         self.bucket_m3 += cut
 
@@ -243,9 +242,10 @@ class ExcavatorWorldV1(ExcavatorWorld):
             "pushed_kg": pushed * density,
             "loose_depth_m": loose,
         }
-        return self._state(u, sensors)
+        return self._state(u, sensors, angle)
 
-    def _state(self, command: FloatArray, step_sensors: dict[str, Any]) -> State:
+    def _state(self, command: FloatArray, step_sensors: dict[str, Any],
+               mouth_angle: float | None = None) -> State:
         d = self.data
         cfg = self.config
         density = cfg.soil.density_kg_m3
@@ -262,7 +262,7 @@ class ExcavatorWorldV1(ExcavatorWorld):
             "fill": self.bucket_m3 * swell / cfg.soil.bucket_capacity_m3,
             "stalled": self._stalled.copy(),
             "tip_pos": self._edge[0].copy(),
-            "mouth_angle_rad": self.mouth_angle(),
+            "mouth_angle_rad": self.mouth_angle() if mouth_angle is None else mouth_angle,
             "cut_kg": 0.0, "to_truck_kg": 0.0, "to_trench_kg": 0.0, "to_lost_kg": 0.0,
             "soil_force_n": 0.0, "cut_depth_m": 0.0, "pushed_kg": 0.0, "loose_depth_m": 0.0,
             "pressure_pa": c.pressure.copy() if c is not None else np.zeros(4),

@@ -1,0 +1,152 @@
+"""What keeps the excavator's cold start free of numba (issue #18, aim 4), checked exactly.
+
+The CPU figure itself is measured by ``benchmarks/cold_start.py`` (a ratio to Hopper-v5
+in one run), not here. These tests check what it rests on: a fresh process that makes
+the env and moves the bucket in the air imports no numba, and every shortcut that
+skips a kernel returns what the kernel would, bit for bit.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from bsc_gym.envs.excavator import soil as soil_module
+from bsc_gym.envs.excavator.hydraulics import DEFAULT_AXES, Hydraulics, valve
+from bsc_gym.envs.excavator.soil import TILE, GridSpec, SoilConfig, SoilGrid
+
+AIR_STEPS = """
+import sys, warnings
+warnings.simplefilter("ignore")
+import gymnasium as gym
+import numpy as np
+import bsc_gym
+env = gym.make("bsc/ExcavatorTrenchLoad-v0")
+env.reset(seed=0)
+rng = np.random.default_rng(0)
+for _ in range(30):
+    env.step(rng.uniform(-1, 1, env.action_space.shape))
+soil = env.unwrapped.world.soil
+assert soil.version == 0, soil.version  # the bucket stayed above the soil
+print(sorted(m for m in ("numba", "scipy", "bsc_gym.envs.excavator.soil_kernels")
+             if m in sys.modules))
+"""
+
+
+def test_make_and_steps_in_the_air_import_no_numba():
+    out = subprocess.run([sys.executable, "-c", AIR_STEPS], capture_output=True, text=True,
+                         timeout=120, check=True).stdout
+    assert out.strip() == "[]", out
+
+
+def _vectorised_actuate(u, rate, h):
+    """The numpy description of :meth:`Hydraulics.actuate` (valve, spool lag, servo)."""
+    u = np.minimum(np.maximum(u, -1.0), 1.0)
+    rate = rate + h.alpha * (h.max_rate * valve(u, h.deadband) - rate)
+    f = h.kv * rate
+    return rate, f, np.stack([-h.torque - f, h.torque - f], axis=1)
+
+
+def test_hydraulics_match_the_vectorised_form_bit_for_bit():
+    h = Hydraulics(DEFAULT_AXES, 0.05)
+    rng = np.random.default_rng(1)
+    special = np.array([0.0, 1.0, -1.0, 0.08, -0.08, 1.5, -3.0, 0.0800000001])
+    ctrl = np.zeros(12)
+    forcerange = np.zeros((12, 2))
+    for k in range(2000):
+        u = rng.uniform(-1.3, 1.3, 4)
+        if k % 3 == 0:
+            u[rng.integers(0, 4)] = rng.choice(special)
+        rate0 = h.rate
+        assert h.actuate(u, ctrl, 2, 7, forcerange)
+        rate, f, limits = _vectorised_actuate(u, rate0, h)
+        assert h.rate.tobytes() == rate.tobytes(), k
+        assert ctrl[2:6].tobytes() == rate.tobytes()
+        assert ctrl[7:11].tobytes() == f.tobytes()
+        assert forcerange[2:6].tobytes() == limits.tobytes()
+
+        act = rng.normal(0.0, 0.1, 4)
+        q, qd = rng.normal(0.0, 0.1, 4), rng.normal(0.0, 0.5, 4)
+        force = rng.uniform(-25.0, 25.0, 12)
+        want_act = np.minimum(np.maximum(act, q - h.windup), q + h.windup)
+        tau = force[2:6] + force[7:11]
+        r = np.abs(h.rate)
+        want_stall = (r > 0.1 * h.max_rate) & (np.abs(qd) < 0.2 * r) & (
+            np.abs(tau) >= 0.95 * h.torque)
+        stalled = np.zeros(4, dtype=bool)
+        h.after_step(act, q, qd, force, 2, 7, stalled)
+        assert act.tobytes() == want_act.tobytes(), k
+        np.testing.assert_array_equal(stalled, want_stall)
+
+    before = ctrl.copy()
+    assert not h.actuate(np.array([0.1, np.nan, 0.0, 0.0]), ctrl, 2, 7, forcerange)
+    np.testing.assert_array_equal(ctrl, before)
+    h.reset()
+    assert h.command(np.array([1.0, -1.0, 0.5, 0.0])).tobytes() == _vectorised_actuate(
+        np.array([1.0, -1.0, 0.5, 0.0]), np.zeros(4), h)[0].tobytes()
+
+
+def _wavy_grid(seed: int) -> SoilGrid:
+    """Soil in waves gentler than the repose slope (it settles after each disturbance)."""
+    rng = np.random.default_rng(seed)
+    spec = GridSpec(x0_m=0.3, y0_m=-0.15, dx_m=0.01, dy_m=0.01, nx=41, ny=31,
+                    floor_z_m=-0.15, top_z_m=0.05)
+    x, y = np.meshgrid(np.arange(41), np.arange(31))
+    phase = rng.uniform(0, 2 * np.pi, 2)
+    heights = -0.03 + 0.01 * np.sin(x / 7 + phase[0]) * np.cos(y / 6 + phase[1])
+    return SoilGrid(spec, SoilConfig(), heights)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_shortcuts_return_what_the_kernels_return(seed):
+    """depth_at, cut and step skip their kernels only where the kernels change nothing."""
+    kernels = soil_module.compiled()
+    rng = np.random.default_rng(seed)
+    g = _wavy_grid(seed)
+    top = g.top_m()
+    assert top == g.h.max()
+    truck = np.array([0.0, 0.1, 0.5, 0.6])
+    skipped = 0
+    for k in range(400):
+        # at, just above, within the margin above, and well above the highest soil;
+        # every 40th step buried (a cut), so the soil changes and settles again
+        dz = -0.005 if k % 40 == 0 else rng.choice([0.0, 1e-12, 5e-10, 2e-9, 0.01])
+        p0 = np.array([rng.uniform(0.3, 0.7), rng.uniform(-0.15, 0.15), top + dz])
+        p1 = p0 + np.append(rng.normal(0.0, 0.004, 2), rng.choice([-1e-9, 0.0, 3e-9]))
+        lat = np.array([0.0, 1.0])
+        cell = 0.01
+        pad = 0.5 * g.config.bucket_width_m + 3 * cell
+        want = float(kernels.edge_depth(g.h, g.x, g.y, g.params, p0, lat, pad, 2.5 * cell))
+        assert g.depth_at(p0, lat) == want, k
+
+        twin = SoilGrid(g.spec, g.config, g.h.copy())
+        twin.tiles[:] = g.tiles
+        bucket = float(rng.choice([0.0, 1e-7]))  # pours of ~1 mm
+        retained = 0.0 if k % 40 == 20 else 6e-4
+        args = (p0, p1, lat, bool(k % 5), 3e-4, bucket, retained, 2e-8, truck)
+        skipped += (not args[3] or g._above_soil(p0[2], p1[2])) and bucket <= retained \
+            and not g.tiles.any()
+        got = g.step(*args)
+        want_step = kernels.soil_step(twin.h, twin.x, twin.y, twin.tiles, TILE,
+                                      twin.config.relax_passes, twin.params, *args[:3],
+                                      *args[3:], twin._scratch, twin._moved)
+        assert got == tuple(want_step[:5]), k
+        assert g.h.tobytes() == twin.h.tobytes(), k
+        np.testing.assert_array_equal(g.tiles, twin.tiles)
+        assert g.top_m() == g.h.max(), k  # the cache follows every change
+        top = g.top_m()
+    assert 20 < skipped < 380  # both the shortcut and the kernel were exercised
+
+
+def test_profile_is_the_same_before_and_after_the_kernels_compile(monkeypatch):
+    g = _wavy_grid(3)
+    monkeypatch.setattr(soil_module, "_COMPILED", None)
+    before = g.profile(8, 0.05).copy()
+    soil_module.compiled()
+    g.version += 1  # recompute, now with the compiled bins
+    after = g.profile(8, 0.05)
+    assert soil_module._COMPILED is not None
+    assert before.tobytes() == after.tobytes()
