@@ -162,3 +162,28 @@ def test_abb_detector_and_state_vector_equal_their_numpy_definitions():
                          np.clip(ref, -3.0, 3.0).astype(np.float32))
     assert seen > 100, "the camera should see the objects in most steps"
     env.close()
+
+
+def test_observations_equal_their_numpy_definitions():
+    """Quadrotor and UR5 surface: normalize, concatenate, np.clip, astype, on wild states."""
+    from bsc_gym.envs.core import State
+    from bsc_gym.envs.quadrotor import make_acrobatics_env
+    from bsc_gym.envs.quadrotor.task import OBS_HIGH, OBS_LOW
+
+    rng = np.random.default_rng(5)
+    quad, surface = make_acrobatics_env(), make_surface_tracking_env()
+    for _ in range(500):
+        q, qd = rng.normal(0.0, 4.0, 3), rng.normal(0.0, 20.0, 3)
+        dofs = quad.world.dofs
+        ref = np.concatenate([dofs.normalize(q), dofs.normalize_rate(qd),
+                              [math.sin(q[2]), math.cos(q[2])]])
+        got = quad.task.observe(State(0.0, q, qd, np.zeros(3), {}))
+        assert _same(got, np.clip(ref, OBS_LOW, OBS_HIGH).astype(np.float32))
+        q, qd = rng.normal(0.0, 12.0, 6), rng.normal(0.0, 9.0, 6)
+        R = rng.normal(0.0, 2.0, (3, 3))
+        sensors = {"force": rng.normal(0.0, 40.0, 3), "tip": rng.normal(0.0, 2.0, 3), "R": R}
+        dofs = surface.world.dofs
+        ref = np.concatenate([dofs.normalize(q), dofs.normalize_rate(qd),
+                              sensors["force"] / 20.0, sensors["tip"], R[:, 2]])
+        got = surface.task.observe(State(0.0, q, qd, np.zeros(6), sensors))
+        assert _same(got, np.clip(ref, -3.0, 3.0).astype(np.float32))

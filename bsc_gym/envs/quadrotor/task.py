@@ -24,9 +24,10 @@ from .reward import check_reward, reward_terms
 #: the way from 2 to 3, an inverted flip (-2 pi) from 3 to 4, back to 1.
 WAYPOINTS = (("wp1", 0.0, 0.6, 0.0), ("wp2", 0.8, 1.3, 0.0), ("wp3", 0.0, 2.0, 2 * math.pi),
              ("wp4", -0.8, 1.3, 0.0))
-OBS_LOW = np.array([-1.5] * 6 + [-1.0, -1.0])
-OBS_HIGH = np.array([1.5] * 6 + [1.0, 1.0])
-_OBS_LOW, _OBS_HIGH = OBS_LOW.tolist(), OBS_HIGH.tolist()
+#: Bound of the normalized ``q, qd`` in the observation (``sin, cos``: 1).
+_B = 1.5
+OBS_LOW = np.array([-_B] * 6 + [-1.0, -1.0])
+OBS_HIGH = np.array([_B] * 6 + [1.0, 1.0])
 #: Named slices of the observation (published as ``env.observation_structure``).
 OBSERVATION_STRUCTURE = {"q": slice(0, 3), "qd": slice(3, 6), "pitch_sin_cos": slice(6, 8)}
 _N_WAYPOINTS = len(WAYPOINTS)
@@ -180,11 +181,12 @@ class DiamondTask:
         x, z, pitch = state.q.tolist()
         vx, vz, rate = state.qd.tolist()
         (m0, m1, m2), (h0, h1, h2), (r0, r1, r2) = self._affine
-        raw = ((x - m0) / h0, (z - m1) / h1, (pitch - m2) / h2, vx / r0, vz / r1, rate / r2,
-               math.sin(pitch), math.cos(pitch))
-        return np.array([lo if v < lo else (hi if v > hi else v)
-                         for v, lo, hi in zip(raw, _OBS_LOW, _OBS_HIGH, strict=True)],
-                        dtype=np.float32)
+        obs = [-_B if v < -_B else (_B if v > _B else v)  # clip to OBS_LOW/OBS_HIGH
+               for v in ((x - m0) / h0, (z - m1) / h1, (pitch - m2) / h2, vx / r0, vz / r1,
+                         rate / r2)]
+        for v in (math.sin(pitch), math.cos(pitch)):
+            obs.append(-1.0 if v < -1.0 else (1.0 if v > 1.0 else v))
+        return np.array(obs, dtype=np.float32)
 
     def update(self, state: State, clipped: int) -> Step:
         """Advance events and metrics over one control period.
