@@ -8,7 +8,12 @@ machine's load hits both alike. Each figure: env steps / wall seconds of ``learn
 this process (other processes on a shared machine do not count). Medians over
 ``--repeats`` blocks.
 
-Usage: ``python benchmarks/rl_throughput.py [--steps 8192] [--repeats 3]``
+``--copilot`` adds the excavator copilot's training env (its dense reward, the scripted
+workspace novices in the loop through ``OperatorInTheLoop``: what ``bsc-gym train
+copilot --task excavator`` steps) with the excavator copilot's PPO settings, and Hopper-v5
+again under those settings.
+
+Usage: ``python benchmarks/rl_throughput.py [--steps 8192] [--repeats 3] [--copilot]``
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv
 
+from bsc_gym.rl.copilot import copilot_env_factory
 from bsc_gym.rl.tasks import rl_task
 from bsc_gym.rl.train import task_env_factory
 
@@ -42,21 +48,30 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--steps", type=int, default=8192)
     p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--copilot", action="store_true",
+                   help="also the excavator copilot's env and settings")
     args = p.parse_args()
     torch.set_num_threads(1)
     task = rl_task("quadrotor")
-    hyper = dict(task.hyper)
-    envs = {"quadrotor": task_env_factory(task), "Hopper-v5": lambda: gym.make("Hopper-v5")}
-    results: dict[tuple[str, int], list[tuple[float, float]]] = {}
-    for _ in range(args.repeats):
-        for n in (1, 4):
-            for name, make in envs.items():
-                results.setdefault((name, n), []).append(rate(make, n, args.steps, hyper))
-    print(f"PPO {hyper}, {args.steps} steps per block, median of {args.repeats}:")
-    print(f"{'env':<10} {'n_envs':>6} {'steps/s wall':>13} {'steps/s CPU':>12}")
-    for (name, n), vals in results.items():
-        print(f"{name:<10} {n:>6} {statistics.median(v[0] for v in vals):>13.0f} "
-              f"{statistics.median(v[1] for v in vals):>12.0f}")
+    hopper = lambda: gym.make("Hopper-v5")  # noqa: E731
+    setups = [("PPO (quadrotor expert)", dict(task.hyper),
+               {"quadrotor": task_env_factory(task), "Hopper-v5": hopper})]
+    if args.copilot:
+        exc = rl_task("excavator")
+        setups.append(("PPO (excavator copilot)", dict(exc.copilot_hyper or {}),
+                       {"excavator copilot": copilot_env_factory("excavator", "residual"),
+                        "Hopper-v5": hopper}))
+    for label, hyper, envs in setups:
+        results: dict[tuple[str, int], list[tuple[float, float]]] = {}
+        for _ in range(args.repeats):
+            for n in (1, 4):
+                for name, make in envs.items():
+                    results.setdefault((name, n), []).append(rate(make, n, args.steps, hyper))
+        print(f"{label} {hyper}, {args.steps} steps per block, median of {args.repeats}:")
+        print(f"{'env':<18} {'n_envs':>6} {'steps/s wall':>13} {'steps/s CPU':>12}")
+        for (name, n), vals in results.items():
+            print(f"{name:<18} {n:>6} {statistics.median(v[0] for v in vals):>13.0f} "
+                  f"{statistics.median(v[1] for v in vals):>12.0f}")
 
 
 if __name__ == "__main__":
