@@ -25,9 +25,9 @@ from .reward import check_reward, reward_terms
 WAYPOINTS = (("wp1", 0.0, 0.6, 0.0), ("wp2", 0.8, 1.3, 0.0), ("wp3", 0.0, 2.0, 2 * math.pi),
              ("wp4", -0.8, 1.3, 0.0))
 #: Bound of the normalized ``q, qd`` in the observation (``sin, cos``: 1).
-_B = 1.5
-OBS_LOW = np.array([-_B] * 6 + [-1.0, -1.0])
-OBS_HIGH = np.array([_B] * 6 + [1.0, 1.0])
+_Q_BOUND = 1.5
+OBS_LOW = np.array([-_Q_BOUND] * 6 + [-1.0, -1.0])
+OBS_HIGH = np.array([_Q_BOUND] * 6 + [1.0, 1.0])
 #: Named slices of the observation (published as ``env.observation_structure``).
 OBSERVATION_STRUCTURE = {"q": slice(0, 3), "qd": slice(3, 6), "pitch_sin_cos": slice(6, 8)}
 _N_WAYPOINTS = len(WAYPOINTS)
@@ -181,7 +181,8 @@ class DiamondTask:
         x, z, pitch = state.q.tolist()
         vx, vz, rate = state.qd.tolist()
         (m0, m1, m2), (h0, h1, h2), (r0, r1, r2) = self._affine
-        obs = [-_B if v < -_B else (_B if v > _B else v)  # clip to OBS_LOW/OBS_HIGH
+        b = _Q_BOUND  # clipped to OBS_LOW / OBS_HIGH
+        obs = [-b if v < -b else (b if v > b else v)
                for v in ((x - m0) / h0, (z - m1) / h1, (pitch - m2) / h2, vx / r0, vz / r1,
                          rate / r2)]
         for v in (math.sin(pitch), math.cos(pitch)):
