@@ -45,7 +45,6 @@ __all__ = ["MODES", "X_LIMIT", "BSCConfig", "BSCController", "Mode", "chi2_95",
 _BOUND_MARGIN = 1e-9
 
 _add_reduce = np.add.reduce
-_min_reduce = np.minimum.reduce
 
 
 def visit_lower_bounds(shapes: FloatArray) -> FloatArray:
@@ -433,8 +432,8 @@ class BSCController:
     def _aehr_of(self, last: int, k: int) -> tuple[AEHR, list[float], list[float]]:
         """The AEHR between subgoals ``last`` and ``k``, its centre and half edges, cached.
 
-        It depends on those two subgoals only: kept per pair until a subgoal moves (an
-        adjustment clears the cache, so does a reset).
+        It depends on those two subgoals only: kept per pair until either moves (an
+        adjustment drops the pairs of the moved subgoal; a reset clears the cache).
         """
         hit = self._aehr_cache.get((last, k))
         if hit is None:
@@ -489,7 +488,8 @@ class BSCController:
                     adjusted = k
                     self._n_adjustments += 1
                     self._take_snapshot()
-                    self._aehr_cache.clear()  # boxes ending at the moved subgoal are stale
+                    for pair in [pair for pair in self._aehr_cache if k in pair]:
+                        del self._aehr_cache[pair]  # the boxes ending at the moved subgoal
                     a_cl = lam - x
                 self._swai.reset()
                 self._in_aehr = False
@@ -497,7 +497,7 @@ class BSCController:
                 self._on_visit(k)
                 visited = k
             else:
-                self._swai.accumulate(u, dt)
+                self._swai.accumulate_checked(u, dt)
                 u_auto = self._auto_input(xi, a_cl[k], u)
                 w = cfg.p_in
                 u_b = clip((1.0 - w) * u + w * u_auto, cfg.low, cfg.high)
@@ -609,7 +609,7 @@ class BSCController:
         bound[self._last] = np.inf
         if skip >= 0:
             bound[skip] = np.inf
-        return bool(_min_reduce(bound) > 1.0)
+        return min(bound.tolist()) > 1.0
 
     def _diagnostics(
         self,

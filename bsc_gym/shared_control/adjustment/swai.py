@@ -32,9 +32,16 @@ class SWAI:
         a = as_array("action", action, shape=(self.dim,))
         step = check_real("dt", dt, low=0.0, low_open=True)
         if active:
-            self.rho = self.rho + self.beta * step * a
-            self.time_s += step
+            self.accumulate_checked(a, step)
         return self.rho
+
+    def accumulate_checked(self, action: FloatArray, dt: float) -> None:
+        """:meth:`accumulate` (active) for a caller that checked its arguments.
+
+        ``action``: float64 ``(dim,)``, finite; ``dt`` > 0 (the controller's per-step path).
+        """
+        self.rho = self.rho + self.beta * dt * action
+        self.time_s += dt
 
     def apply(self, subgoal: ArrayLike, low: float = -1.0, high: float = 1.0,
               cap: ArrayLike | None = None) -> FloatArray:

@@ -10,7 +10,7 @@ from ...validation import FloatArray, as_array, check_real
 
 def authority(p_star: float, theta: FloatArray, theta_d: float) -> float:
     """Automation weight ``p_bar``: ``p*``, or 0 when ``min theta > theta_d`` (Algorithm 5)."""
-    return 0.0 if float(np.minimum.reduce(theta)) > theta_d else float(p_star)  # theta.min()
+    return 0.0 if min(theta.tolist()) > theta_d else float(p_star)  # theta.min(), as floats
 
 
 def bsc_ca(

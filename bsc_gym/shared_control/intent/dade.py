@@ -7,13 +7,14 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ...validation import FloatArray, as_array, clip
+from ...validation import FloatArray, as_array
 
 #: Vectors shorter than this (normalized units) have no direction.
 ZERO_TOL = 1e-9
 
 _add_reduce = np.add.reduce
-_min_reduce = np.minimum.reduce
+# clip(cos, -1, 1) against 0-d arrays: the same floats, without converting the bounds
+_MINUS_ONE, _ONE = np.array(-1.0), np.array(1.0)
 
 
 def closed_loop_actions(x: ArrayLike, subgoals: ArrayLike) -> FloatArray:
@@ -32,8 +33,8 @@ def angles_from(action: FloatArray, a_cl: FloatArray, zero_tol: float = ZERO_TOL
     caller's ``sqrt(action @ action)`` when it has it (the same float); ``norm_sq``: its
     ``(a_cl * a_cl).sum(axis=1)`` (the same array).
 
-    Reductions call their ufunc directly (``np.add.reduce`` is what ``.sum`` runs): the
-    same floats without the method wrappers' cost (the per-step path).
+    Per-step path: the sum calls its ufunc directly (``np.add.reduce`` is what ``.sum``
+    runs) and the minimum is a float ``min``: the same floats at less cost.
     """
     if norm_a is None:
         norm_a = math.sqrt(float(action @ action))
@@ -42,10 +43,12 @@ def angles_from(action: FloatArray, a_cl: FloatArray, zero_tol: float = ZERO_TOL
     if norm_sq is None:
         norm_sq = _add_reduce(a_cl * a_cl, 1)
     norm_cl = np.sqrt(norm_sq)
-    degenerate = _min_reduce(norm_cl) < zero_tol
+    # min(sqrt(.)) is sqrt(min(.)) (a correctly rounded sqrt is monotone): a float min
+    degenerate = math.sqrt(min(norm_sq.tolist())) < zero_tol
     # max(norm_cl, zero_tol) is norm_cl itself when no row is degenerate
     floor = np.maximum(norm_cl, zero_tol) if degenerate else norm_cl
-    theta = np.arccos(clip((a_cl @ action) / (floor * norm_a), -1.0, 1.0))
+    cos = (a_cl @ action) / (floor * norm_a)
+    theta = np.arccos(np.minimum(np.maximum(cos, _MINUS_ONE, out=cos), _ONE, out=cos))
     if degenerate:
         theta[norm_cl < zero_tol] = np.pi
     return theta
