@@ -64,3 +64,20 @@ def test_run_list_pairs_conditions_by_env_seed_and_names_the_copilot_files(tmp_p
     assert paths["manual"] is None and paths["bsc"].endswith("model.json")
     assert paths["copilot-residual"].endswith("quadrotor_copilot_residual.zip")
     assert json.dumps([s.to_dict() for s in specs], default=str)  # JSON-safe specs
+
+
+def test_excavator_copilots_train_against_scripted_workspace_novices():
+    from bsc_gym.rl.copilot import TRAINING_POPULATION_SEED, training_population
+
+    ops = training_population("excavator", 0.05, n=2)
+    assert [op.traits()["model"] for op in ops] == ["workspace", "workspace"]
+    assert ops[1].operator_id == f"workspace-novice-s{TRAINING_POPULATION_SEED}-01"
+    assert TRAINING_POPULATION_SEED < Options.__dataclass_fields__["seed_base"].default
+
+
+def test_rl_task_rejects_an_unknown_copilot_population():
+    from bsc_gym.errors import ConfigError
+    from bsc_gym.rl.tasks import RLTask
+
+    with pytest.raises(ConfigError, match="copilot_operators.*'people'"):
+        RLTask("x", "bsc/QuadrotorAcrobatics-v0", 10, "PPO", copilot_operators="people")
