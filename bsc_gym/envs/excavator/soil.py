@@ -327,9 +327,10 @@ class SoilGrid:
     def _known_top(self) -> float:
         """:meth:`top_m` where it is cheap to keep, else ``inf`` (an upper bound too).
 
-        The maximum is taken on a fresh grid and once the heights have stayed unchanged
-        from one call to the next (the bucket in the air, the soil settled), not on
-        every step of a dig that changes them (where the kernels run anyway).
+        For :meth:`depth_at`, called once a step: the maximum is taken on a fresh grid
+        and once the heights have stayed unchanged since the previous call (the bucket
+        in the air, the soil settled), not on every step of a dig that changes them
+        (where the kernels run anyway).
         """
         if self._top_key == self.version:
             return self._top
@@ -343,9 +344,10 @@ class SoilGrid:
 
         Then it buries in nothing and cuts nothing (``h - z > 0`` nowhere), so the
         kernels would return 0; :data:`ABOVE_SOIL_M` covers the rounding of the edge
-        height they interpolate. False where the top is not known (:meth:`_known_top`).
+        height they interpolate. False unless the top of these heights is cached.
         """
-        return self._known_top() < min(z0, z1) - ABOVE_SOIL_M
+        top = self._top if self._top_key == self.version else math.inf
+        return top < min(z0, z1) - ABOVE_SOIL_M
 
     def window(self, x_lo: float, x_hi: float, y_lo: float, y_hi: float,
                margin: int = 1) -> tuple[int, int, int, int]:

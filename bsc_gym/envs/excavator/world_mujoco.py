@@ -261,11 +261,12 @@ class ExcavatorWorld(RendersOffscreen):
     def _edge_pose(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """Cutting-edge centre, lateral unit vector (xy), tip direction, mouth normal."""
         d = self.data
-        rot = d.xmat[self._bucket]  # row-major 3 x 3: column k is rot[k::3]
-        _, lx, _, _, ly, *_ = rot.tolist()
-        norm = math.hypot(lx, ly)
-        lateral = np.array((lx / norm, ly / norm)) if norm > 1e-9 else np.array([0.0, 1.0])
-        return d.site_xpos[self._tip].copy(), lateral, rot[0::3].copy(), -rot[2::3]
+        # row-major 3 x 3: column k is r[k::3]
+        r0, r1, r2, r3, r4, r5, r6, r7, r8 = d.xmat[self._bucket].tolist()
+        norm = math.hypot(r1, r4)
+        lateral = np.array((r1 / norm, r4 / norm)) if norm > 1e-9 else np.array([0.0, 1.0])
+        return (d.site_xpos[self._tip].copy(), lateral, np.array((r0, r3, r6)),
+                np.array((-r2, -r5, -r8)))
 
     def mouth_angle(self) -> float:
         """Angle [rad] between the bucket's mouth normal and the vertical."""
@@ -325,9 +326,9 @@ class ExcavatorWorld(RendersOffscreen):
         m = self.model
         friction = m.tendon_frictionloss
         t = self._soil_tendon0  # force_n * max(|direction|, 0.1) per axis, x y z
-        friction[t] = force_n * max(abs(direction[0]), 0.1)
-        friction[t + 1] = force_n * max(abs(direction[1]), 0.1)
-        friction[t + 2] = force_n * max(abs(direction[2]), 0.1)
+        dx, dy, dz = direction.tolist()
+        friction[t: t + 3] = (force_n * max(abs(dx), 0.1), force_n * max(abs(dy), 0.1),
+                              force_n * max(abs(dz), 0.1))
         m.dof_frictionloss[self._bucket_dof] = force_n * self._bucket_lever
 
     def apply(self, command: FloatArray) -> State:
@@ -362,7 +363,8 @@ class ExcavatorWorld(RendersOffscreen):
         self._set_payload()
 
         mujoco.mj_step(m, d, nstep=self.frame_skip)
-        h.after_step(d.act, d.qpos[self._qadr], d.qvel[self._vadr], d.actuator_force,
+        q, qd = d.qpos[self._qadr], d.qvel[self._vadr]
+        h.after_step(d.act, q, qd, d.actuator_force,
                      self._servo0, self._ff0, self._stalled)
 
         self._edge = edge = self._edge_pose()
@@ -388,11 +390,16 @@ class ExcavatorWorld(RendersOffscreen):
             "soil_force_n": force,
             "cut_depth_m": depth,
         }
-        return self._state(u, sensors, mouth)
+        return self._state(u, sensors, mouth, (q, qd))
 
     def _state(self, command: FloatArray, step_sensors: dict[str, Any],
-               mouth_angle: float | None = None) -> State:
-        """The state after a reset or a step (``mouth_angle``: :meth:`mouth_angle` if known)."""
+               mouth_angle: float | None = None,
+               joints: tuple[FloatArray, FloatArray] | None = None) -> State:
+        """The state after a reset or a step.
+
+        ``mouth_angle`` (:meth:`mouth_angle`) and ``joints`` (views of the joints' ``qpos``
+        and ``qvel``) where the step has them already.
+        """
         d = self.data
         density = self.config.soil.density_kg_m3
         assert self.soil is not None
@@ -411,8 +418,9 @@ class ExcavatorWorld(RendersOffscreen):
             "trench_profile_z_m": self.soil.profile(PROFILE_BINS, self._profile_half_width),
         }
         sensors.update(step_sensors)
-        return State(t=float(d.time), q=d.qpos[self._qadr].copy(),
-                     qd=d.qvel[self._vadr].copy(), command=command, sensors=sensors)
+        q, qd = (d.qpos[self._qadr], d.qvel[self._vadr]) if joints is None else joints
+        return State(t=float(d.time), q=q.copy(), qd=qd.copy(), command=command,
+                     sensors=sensors)
 
     # ------------------------------------------------------------------ rendering
     def render(self, width: int, height: int, camera: str = "overview",

@@ -245,7 +245,8 @@ class ExcavatorWorldV1(ExcavatorWorld):
         return self._state(u, sensors, angle)
 
     def _state(self, command: FloatArray, step_sensors: dict[str, Any],
-               mouth_angle: float | None = None) -> State:
+               mouth_angle: float | None = None,
+               joints: tuple[FloatArray, FloatArray] | None = None) -> State:
         d = self.data
         cfg = self.config
         density = cfg.soil.density_kg_m3
@@ -271,5 +272,6 @@ class ExcavatorWorldV1(ExcavatorWorld):
             "trench_profile_z_m": soil.profile(PROFILE_BINS, self._profile_half_width),
         }
         sensors.update(step_sensors)
-        return State(t=float(d.time), q=d.qpos[self._qadr].copy(),
-                     qd=d.qvel[self._vadr].copy(), command=command, sensors=sensors)
+        q, qd = (d.qpos[self._qadr], d.qvel[self._vadr]) if joints is None else joints
+        return State(t=float(d.time), q=q.copy(), qd=qd.copy(), command=command,
+                     sensors=sensors)
