@@ -7,7 +7,9 @@ Replays the same joystick actions (a skilled operator's, recorded once) through
 ``bsc/ExcavatorTrenchLoad-v0`` and times, in the very same steps, the wrapped step and
 the env step inside it: the ratio is the wrapper's cost on its own workload (assistance
 changes the trajectory, so a separate bare replay would not be the same work). Aim
-(issue #18): wrapped step <= 1.15x the env step in every mode.
+(issue #18): wrapped step <= 1.15x the env step in every mode. Manual mode computes its
+logged prediction only when ``info``'s prediction entries are read; a further line reads
+``info["target"]`` on every step (as the benchmark runner's intent log does).
 
 Printed next to each figure, measured the same way in the same run: Gymnasium's own
 ``ClipAction`` and ``RescaleAction`` wrappers over the same env (the cost of a trivial
@@ -55,24 +57,32 @@ class InnerTimer(gym.Wrapper):
         return out
 
 
-def replay(env: gym.Env, inners: list[InnerTimer], actions: np.ndarray) -> tuple[float, float]:
-    """(wrapped, inner) wall time per step over the recorded actions."""
+def replay(env: gym.Env, inners: list[InnerTimer], actions: np.ndarray,
+           read: str | None = None) -> tuple[float, float]:
+    """(wrapped, inner) wall time per step over the recorded actions.
+
+    ``read``: an ``info`` entry read after every step (timed with the step).
+    """
     env.reset(seed=0)
     for inner in inners:
         inner.seconds = 0.0
     t0 = CLOCK()
-    for a in actions:
-        env.step(a)
+    if read is None:
+        for a in actions:
+            env.step(a)
+    else:
+        for a in actions:
+            env.step(a)[4][read]
     wrapped = CLOCK() - t0
     return wrapped / len(actions), sum(i.seconds for i in inners) / len(actions)
 
 
-def timed(make: Callable[[list[InnerTimer]], gym.Env], actions: np.ndarray
-          ) -> Callable[[], tuple[float, float]]:
+def timed(make: Callable[[list[InnerTimer]], gym.Env], actions: np.ndarray,
+          read: str | None = None) -> Callable[[], tuple[float, float]]:
     """A block: build once, then each call replays ``actions`` -> (wrapped, inner) s/step."""
     inners: list[InnerTimer] = []
     env = make(inners)
-    return lambda: replay(env, inners, actions)
+    return lambda: replay(env, inners, actions, read)
 
 
 def inner(env_id: str, inners: list[InnerTimer]) -> InnerTimer:
@@ -95,6 +105,9 @@ def main(argv: list[str] | None = None) -> int:
         mode: timed(lambda i, m=mode: BlendedSharedControl(inner(ENV_ID, i), model, mode=m),
                     actions)
         for mode in ("manual", "bsc", "bsc_sa")}
+    blocks["manual, target read"] = timed(
+        lambda i: BlendedSharedControl(inner(ENV_ID, i), model, mode="manual"), actions,
+        read="target")
     blocks["ClipAction"] = timed(lambda i: gym.wrappers.ClipAction(inner(ENV_ID, i)), actions)
     blocks["RescaleAction"] = timed(
         lambda i: gym.wrappers.RescaleAction(inner(ENV_ID, i), -1.0, 1.0), actions)
@@ -124,6 +137,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"BlendedSharedControl({mode:6s}): {wrapped * 1e6:.0f} us per step, of which "
               f"env.step {env_s * 1e6:.0f} us -> {ratio:.2f}x (aim <= 1.15x; same env "
               f"under Gymnasium's ClipAction {clip:.2f}x, RescaleAction {rescale:.2f}x)")
+    wrapped, env_s, ratio = figures("manual, target read")
+    print(f"BlendedSharedControl(manual) with info['target'] read on every step: "
+          f"{wrapped * 1e6:.0f} us per step, of which env.step {env_s * 1e6:.0f} us -> "
+          f"{ratio:.2f}x")
     wrapped, env_s, ratio = figures("SyncVectorEnv x2")
     ref = figures("SyncVectorEnv x2 Hopper")[2]
     print(f"SyncVectorEnv of 2 excavators: {wrapped * 1e6:.0f} us per step, of which the 2 "

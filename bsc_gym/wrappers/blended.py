@@ -135,10 +135,13 @@ class BlendedSharedControl(gym.Wrapper, gym.utils.RecordConstructorArgs):
             info["in_aehr"] = diag["in_aehr"]
             return obs, reward, terminated, truncated, info
         info = LazyInfo(info, lambda: _prediction_entries(later()))
-        dict.update(info, u_h=u_h.copy(), target=PENDING, p_star=PENDING, theta=PENDING,
-                    authority=diag["authority"], u_auto=PENDING,
-                    subgoals=diag["subgoals"].copy(), visited=diag["visited"],
-                    in_aehr=diag["in_aehr"])
+        info["u_h"] = u_h.copy()  # the same entries in the same order, four pending
+        info["target"] = info["p_star"] = info["theta"] = PENDING
+        info["authority"] = diag["authority"]
+        info["u_auto"] = PENDING
+        info["subgoals"] = diag["subgoals"].copy()
+        info["visited"] = diag["visited"]
+        info["in_aehr"] = diag["in_aehr"]
         return obs, reward, terminated, truncated, info
 
     @staticmethod
