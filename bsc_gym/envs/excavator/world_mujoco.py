@@ -336,9 +336,11 @@ class ExcavatorWorld(RendersOffscreen):
 
         Valves and spools, then the soil resistance at the edge, the physics, and the
         soil bookkeeping of the edge's move (cut, pour, spill, relaxation): the small
-        vector work runs in compiled kernels (:meth:`Hydraulics.actuate`,
-        :meth:`Hydraulics.after_step`, :meth:`SoilGrid.step`), the same operations as
-        their vectorised descriptions, so trajectories are bit-identical to them.
+        vector work runs on floats (:meth:`Hydraulics.actuate`,
+        :meth:`Hydraulics.after_step`) and in compiled soil kernels
+        (:meth:`SoilGrid.depth_at`, :meth:`SoilGrid.step`, which skip them while the
+        bucket is above the soil), the same operations as their vectorised descriptions,
+        so trajectories are bit-identical to them.
         """
         m, d, h = self.model, self.data, self.hydraulics
         soil = self.soil
