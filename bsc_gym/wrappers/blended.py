@@ -10,6 +10,7 @@ import gymnasium as gym
 import numpy as np
 
 from ..envs.core import ActionCheck
+from ..errors import ConfigError
 from ..shared_control import BSCConfig, BSCController, SubgoalModel
 from ..shared_control.controller import MODES
 from ..validation import check_real
@@ -45,9 +46,12 @@ class BlendedSharedControl(gym.Wrapper, gym.utils.RecordConstructorArgs):
     plan — and adds to ``info``: ``u_h``, ``target``, ``p_star``, ``theta``,
     ``authority``, ``u_auto``, ``subgoals``, ``visited``, ``in_aehr`` (fresh arrays on
     every step). In ``manual`` mode nothing but the log reads the prediction, so it is
-    computed when ``info`` is first read (a :class:`~bsc_gym.wrappers._lazy_info.LazyInfo`:
-    any read fills ``target``, ``p_star``, ``theta`` and ``u_auto`` with the values an
-    eager step gives); an ``info`` nobody reads costs no prediction.
+    computed when ``info``'s prediction entries are first read (a
+    :class:`~bsc_gym.wrappers._lazy_info.LazyInfo`, a ``dict`` subclass: reading one of
+    ``target``, ``p_star``, ``theta``, ``u_auto``, or the dict as a whole, fills them with
+    the values an eager step gives); an ``info`` whose prediction nobody reads costs none.
+    ``lazy_info=False`` gives a plain ``dict`` computed on every step instead, for code
+    that needs the exact type (JAX's tree functions treat a ``dict`` subclass as a leaf).
 
     The wrapper records its arguments in plain form (the model as
     :meth:`SubgoalModel.to_dict`, the config as a dict), so ``gym.make(env.spec)``
@@ -71,15 +75,21 @@ class BlendedSharedControl(gym.Wrapper, gym.utils.RecordConstructorArgs):
             :meth:`SubgoalModel.to_dict` form, or the path of its JSON file.
         mode: ``"manual"``, ``"bsc"`` or ``"bsc_sa"`` (overrides ``config.mode``).
         config: controller parameters (:class:`BSCConfig`, or a dict of its fields).
+        lazy_info: in manual mode, compute the logged prediction when it is read (default)
+            rather than on every step (the same values either way).
     """
 
     def __init__(self, env: gym.Env, model: ModelLike, mode: str | None = None,
-                 config: BSCConfig | Mapping[str, Any] | None = None) -> None:
+                 config: BSCConfig | Mapping[str, Any] | None = None, *,
+                 lazy_info: bool = True) -> None:
         model = as_model(model)
         config = as_config("config", config, BSCConfig)
+        if not isinstance(lazy_info, bool):
+            raise ConfigError(f"lazy_info: expected True or False, got {lazy_info!r}")
         gym.utils.RecordConstructorArgs.__init__(
             self, model=model.to_dict(), mode=mode,
-            config=None if config is None else plain(config))
+            config=None if config is None else plain(config), lazy_info=lazy_info)
+        self._lazy = lazy_info
         gym.Wrapper.__init__(self, env)
         space = env.action_space
         if not isinstance(space, gym.spaces.Box) or len(space.shape) != 1:
@@ -119,7 +129,7 @@ class BlendedSharedControl(gym.Wrapper, gym.utils.RecordConstructorArgs):
         if check.space is not space:  # replaced after construction
             check = self._check = ActionCheck(space)  # type: ignore[arg-type]
         u_h, _ = check(action)  # validated here once; the controller trusts it
-        u_b, diag = self.controller.step_validated(q, u_h, self.dt, defer=True)
+        u_b, diag = self.controller.step_validated(q, u_h, self.dt, defer=self._lazy)
         obs, reward, terminated, truncated, info = self.env.step(u_b.astype(space.dtype))
         self._q = self._measured(info)
         later = diag.get("deferred")

@@ -123,6 +123,20 @@ def test_every_way_of_reading_a_manual_info_sees_the_values(read):
     assert "<pending>" not in repr(lazy)
 
 
+def test_lazy_info_false_gives_plain_dicts_with_the_same_entries():
+    lazy, plain = (BlendedSharedControl(toy_point_env(WAYPOINTS), MODEL, mode="manual",
+                                        lazy_info=flag) for flag in (True, False))
+    for env in (lazy, plain):
+        env.reset(seed=0)
+    for u in [np.array([0.6, 0.1])] * 5 + [np.zeros(2)] * 2:
+        a, b = lazy.step(u)[4], plain.step(u)[4]
+        assert type(a) is LazyInfo and type(b) is dict and list(a) == list(b)
+        for key in LOGGED:
+            _same(a[key], b[key])
+    with pytest.raises(ValueError, match="lazy_info"):
+        BlendedSharedControl(toy_point_env(WAYPOINTS), MODEL, lazy_info="yes")
+
+
 def test_lazy_info_fills_once_and_keeps_what_was_set_first():
     calls = []
 
