@@ -627,6 +627,12 @@ class TrenchOperator:
         self._started = False
         self._seen_obs: FloatArray | None = None
         self.point = "edge"
+        #: The decision layer's command of the last :meth:`act` (its inverse model's
+        #: deflections with its minimum push, an axis that does not move left alone),
+        #: before the motor chain, the soil cap and the hazard reflex: what it *means*
+        #: to push (a behaviour clone's label, :mod:`bsc_gym.rl.bc`). Zero before the
+        #: first step and while it hesitates.
+        self.intended: FloatArray = np.zeros(4)
 
     def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         """Stick deflections in [-1, 1]^4 for this step."""
@@ -649,6 +655,7 @@ class TrenchOperator:
             if 0.0 < peak < self.current.min_push:
                 u *= self.current.min_push / peak
         u = self._unstick(u, obs[OBS["qd"]])
+        self.intended = u.copy()
         u = self.chain(u)
         if self.phase in ("penetrate", "drag_end"):
             cap = self.current.soil_deflection
