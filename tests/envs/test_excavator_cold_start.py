@@ -36,7 +36,7 @@ print(sorted(m for m in ("numba", "scipy", "bsc_gym.envs.excavator.soil_kernels"
 """
 
 
-def test_make_and_steps_in_the_air_import_no_numba():
+def test_make_and_steps_in_the_air_import_neither_numba_nor_scipy():
     out = subprocess.run([sys.executable, "-c", AIR_STEPS], capture_output=True, text=True,
                          timeout=120, check=True).stdout
     assert out.strip() == "[]", out
