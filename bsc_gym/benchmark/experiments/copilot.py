@@ -12,7 +12,7 @@ other seeds of that kind, and kinds the copilots never saw.
 
 What is task-specific (the env, the groups, the metrics, the BSC model, the episode)
 is a :class:`CopilotBench`, defined next to each task's other experiments:
-:data:`~.excavator.COPILOT_BENCH` (``copilot-vs-bsc``, the issue's main case) and
+:data:`~.excavator.COPILOT_BENCH` (``copilot-vs-bsc``, the main case) and
 :data:`~.quadrotor.COPILOT_BENCH` (``copilot-vs-bsc-quadrotor``). Paired statistics
 (manual -> each assistance, and BSC -> each copilot) per group, as the other reports, and
 how each copilot's effect over manual varies with the operators' traits. Every run is a
@@ -206,18 +206,4 @@ def copilot_bench(bench: CopilotBench, opts: Options) -> pathlib.Path:
     return write_report(opts, lines)
 
 
-def excavator(opts: Options) -> pathlib.Path:
-    """``bsc-gym bench copilot-vs-bsc``: the excavator (:data:`.excavator.COPILOT_BENCH`)."""
-    from .excavator import COPILOT_BENCH
-
-    return copilot_bench(COPILOT_BENCH, opts)
-
-
-def quadrotor(opts: Options) -> pathlib.Path:
-    """``bsc-gym bench copilot-vs-bsc-quadrotor`` (:data:`.quadrotor.COPILOT_BENCH`)."""
-    from .quadrotor import COPILOT_BENCH
-
-    return copilot_bench(COPILOT_BENCH, opts)
-
-
-__all__ = ["CONDITIONS", "CopilotBench", "copilot_bench", "excavator", "quadrotor"]
+__all__ = ["CONDITIONS", "CopilotBench", "copilot_bench"]

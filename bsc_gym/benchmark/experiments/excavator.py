@@ -39,6 +39,7 @@ from ..runs import (
     submit,
 )
 from ..stats import mean_ci
+from .copilot import CopilotBench, copilot_bench
 
 ENV_ID = "bsc/ExcavatorTrenchLoad-v0"
 
@@ -748,9 +749,7 @@ def _copilot_setting(opts: Options) -> str:
             "skilled workspace operator's demonstration on the same id.")
 
 
-def _copilot_bench() -> Any:
-    from .copilot import CopilotBench
-
+def _copilot_bench() -> CopilotBench:
     def novice(family: str) -> Any:
         return lambda seed, i: OperatorSpec(population_seed=seed, index=i, family=family)
 
@@ -777,3 +776,8 @@ def _copilot_bench() -> Any:
 #: the copilots never saw) and the skilled workspace operator degraded as Reddy et al.'s
 #: laggy and noisy pilots (kinds never seen).
 COPILOT_BENCH = _copilot_bench()
+
+
+def copilot_vs_bsc(opts: Options) -> pathlib.Path:
+    """``bsc-gym bench copilot-vs-bsc``: :data:`COPILOT_BENCH`, run."""
+    return copilot_bench(COPILOT_BENCH, opts)

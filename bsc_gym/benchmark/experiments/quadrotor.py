@@ -28,6 +28,7 @@ from ..protocol import RunSpec
 from ..report import fmt, provenance, size_rationale, stats_lines, write_report
 from ..runs import Options, cached_model, defaults, env_of, population, run_specs
 from ..stats import mcnemar_exact, mean_ci
+from .copilot import CopilotBench, copilot_bench
 
 ENV_ID = "bsc/QuadrotorAcrobatics-v0"
 #: Learning parameters, fixed a priori on synthetic hand-held demonstrations (seeds 0-19,
@@ -314,10 +315,8 @@ def copilot_per_operator(rows: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
-def _copilot_bench() -> Any:
+def _copilot_bench() -> CopilotBench:
     from ...human_models.spec import OperatorSpec
-    from .copilot import CopilotBench
-
     task = "quadrotor"
     return CopilotBench(
         name="copilot-vs-bsc-quadrotor", task=task, env_id=ENV_ID,
@@ -350,3 +349,8 @@ def _copilot_bench() -> Any:
 #: the copilots never saw), surrogate novices of unseen seeds, and Reddy et al.'s laggy
 #: and noisy pilots on the same policy (kinds never seen).
 COPILOT_BENCH = _copilot_bench()
+
+
+def copilot_vs_bsc(opts: Options) -> pathlib.Path:
+    """``bsc-gym bench copilot-vs-bsc-quadrotor``: :data:`COPILOT_BENCH`, run."""
+    return copilot_bench(COPILOT_BENCH, opts)

@@ -34,7 +34,7 @@ BUNDLE = TaskBundle(
     experiments={"seed-6.2": f"{_EXP}:seed_6_2", "seed-6.3": f"{_EXP}:seed_6_3",
                  "seed-6.4": f"{_EXP}:seed_6_4", "seed-6.5": f"{_EXP}:seed_6_5",
                  "conflict": f"{_EXP}:conflict",
-                 "copilot-vs-bsc": "bsc_gym.benchmark.experiments.copilot:excavator",
+                 "copilot-vs-bsc": f"{_EXP}:copilot_vs_bsc",
                  "sensitivity": "bsc_gym.benchmark.experiments.sensitivity:sensitivity"},
 )
 

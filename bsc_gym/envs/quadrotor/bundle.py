@@ -34,7 +34,7 @@ BUNDLE = TaskBundle(
     teleop="bsc_gym.teleop.profiles:QUADROTOR_PROFILE",
     experiments={"quadrotor": f"{_EXP}:quadrotor",
                  "quadrotor-learning": f"{_EXP}:quadrotor_learning",
-                 "copilot-vs-bsc-quadrotor": "bsc_gym.benchmark.experiments.copilot:quadrotor"},
+                 "copilot-vs-bsc-quadrotor": f"{_EXP}:copilot_vs_bsc"},
 )
 
 
