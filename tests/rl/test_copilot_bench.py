@@ -81,3 +81,25 @@ def test_rl_task_rejects_an_unknown_copilot_population():
 
     with pytest.raises(ConfigError, match="copilot_operators.*'people'"):
         RLTask("x", "bsc/QuadrotorAcrobatics-v0", 10, "PPO", copilot_operators="people")
+
+
+@pytest.mark.slow
+def test_excavator_copilot_trains_and_assists_at_a_tiny_budget(tmp_path):
+    """``train_copilot`` on the excavator writes its artefacts; ``CopilotAssist`` runs it."""
+    pytest.importorskip("stable_baselines3")
+    import gymnasium as gym
+
+    from bsc_gym.rl.copilot import CopilotAssist, train_copilot
+
+    score = train_copilot("excavator", "residual", 1024, tmp_path / "c", n_envs=1,
+                          population=2)
+    assert score["steps"] >= 1024 and (tmp_path / "c" / "model.zip").is_file()
+    assert np.isfinite(score["policy"]["mean_return"])
+    env = CopilotAssist(gym.make("bsc/ExcavatorTrenchLoad-v1"), tmp_path / "c" / "model.zip",
+                        "residual")
+    env.reset(seed=0)
+    u_h = np.array([0.5, 0.0, -0.5, 0.0], dtype=np.float32)
+    _, _, _, _, info = env.step(u_h)
+    change = info["command"] - u_h
+    assert np.all(np.abs(change) <= 0.3 + 1e-6)  # the residual scale bounds the copilot
+    env.close()
