@@ -262,8 +262,11 @@ def clone_operator(task: str, out: pathlib.Path, *, preset: str = "skilled",
     commands after the skilled operator's motor chain, on the observation alone, it
     stood still in every episode, with or without DAgger; to its intent, on the
     observation alone, it completed 1 cycle and then stood still, and DAgger made it
-    worse (0 cycles); with the last intent as well it completes cycles after DAgger.
-    The quadrotor clone (its pilot exposes no intent) is fitted as before.
+    worse (0 cycles); with the last intent as well, 1-2 cycles before DAgger and 3 on
+    every seed after one round (12.7 s, 2.3-2.4 kg, as its demonstrator). More rounds
+    made it worse (2 rounds: 1-2 cycles; 3 rounds: 0), so the shipped clone is made
+    with ``--dagger 1``. The quadrotor clone (its pilot exposes no intent) is fitted as
+    before.
     """
     import gymnasium as gym
 

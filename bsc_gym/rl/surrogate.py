@@ -6,7 +6,10 @@ protocol: each control step its policy (an RL expert or a behaviour clone, see
 :class:`~bsc_gym.human_models.motor.MotorChain` of the scripted operators' filters turns
 that into what reaches the stick (reaction delay, intermittent corrections, one axis at
 a time, signal-dependent noise, and Reddy, Dragan & Levine 2018's laggy and noisy
-pilots). The policy sees only the observation (never ``plan()`` or the assistance).
+pilots), after two of a person's habits of its own: a pause before each new movement
+(:class:`Hesitation`) and a push only part of the way (:class:`Timid`). The policy sees
+only the observation (never ``plan()`` or the assistance); a policy that takes its last
+intent as well (the excavator's clone, :func:`~.bc.policy_input`) gets it.
 
 Presets (:data:`SURROGATE_PRESETS`, ``make_operator("surrogate-novice", task=...)``):
 
@@ -18,8 +21,10 @@ Presets (:data:`SURROGATE_PRESETS`, ``make_operator("surrogate-novice", task=...
 - ``surrogate-laggy``: repeats its last command with p = 0.8 (Reddy et al. 2018);
 - ``surrogate-noisy``: a uniformly random command with p = 0.3 (Reddy et al. 2018).
 
-:func:`surrogate_population` draws novices from :data:`SURROGATE_DISTRIBUTIONS`;
-``benchmarks/calibrate_surrogates.py`` compares their manual stage with the scripted
+:func:`surrogate_population` draws novices from the task's
+:data:`SURROGATE_DISTRIBUTIONS` (the quadrotor's: noise and coordination; the
+excavator's: pauses, timid pushes and noise); ``benchmarks/calibrate_surrogates.py
+[--task excavator]`` compares their manual stage with the scripted
 novices' on the calibration population and seeds only
 (:data:`~bsc_gym.human_models.presets.CALIBRATION_POPULATION_SEEDS`).
 
@@ -35,7 +40,8 @@ from typing import Any
 
 import numpy as np
 
-from ..human_models.base import draw_trait
+from ..errors import ConfigError
+from ..human_models.base import draw_trait, lognormal
 from ..human_models.motor import (
     AxisLimit,
     IntermittentCorrection,
@@ -46,8 +52,81 @@ from ..human_models.motor import (
     Noisy,
     ReactionDelay,
 )
-from ..validation import check_int
+from ..validation import check_int, check_real
 from . import require_rl
+from .bc import policy_input, takes_last_intent
+
+
+@dataclasses.dataclass
+class Hesitation:
+    """Hands off the sticks for a while before each new movement.
+
+    The workspace operators pause between the phases of a cycle (``hesitation_s``, a
+    lognormal pause, :class:`~bsc_gym.human_models.trench_operator.WorkspaceTraits`);
+    a policy's phases have no names, so a turn of its intent stands for a new phase:
+    when the intent (at least ``min_norm`` strong) has turned by more than 60 degrees
+    from the direction the movement under way started with, or starts from rest, that
+    is a new movement, and the output is zero for a lognormal pause of
+    mean ``mean_s`` and coefficient of variation ``cv``
+    (:func:`~bsc_gym.human_models.base.lognormal`, in whole control steps), then follows
+    the intent again.
+    """
+
+    mean_s: float = 1.0
+    cv: float = 0.5
+    min_norm: float = 0.1
+    _rng: np.random.Generator | None = dataclasses.field(default=None, init=False,
+                                                         repr=False)
+    _dt: float = dataclasses.field(default=0.05, init=False, repr=False)
+    _ref: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0), init=False,
+                                         repr=False)
+    _pause: int = dataclasses.field(default=0, init=False, repr=False)  # steps left
+
+    def __post_init__(self) -> None:
+        check_real("mean_s", self.mean_s, low=0.0, high=60.0)
+        check_real("cv", self.cv, low=0.0, high=5.0)
+        check_real("min_norm", self.min_norm, low=0.0, low_open=True)
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
+        self._rng, self._dt, self._ref, self._pause = rng, dt, np.zeros(dim), 0
+
+    def __call__(self, u: np.ndarray) -> np.ndarray:  # noqa: D102
+        assert self._rng is not None, "reset() first"
+        if self._pause > 0:
+            self._pause -= 1
+            return np.zeros_like(u)
+        n, r = float(np.linalg.norm(u)), float(np.linalg.norm(self._ref))
+        if n < self.min_norm:
+            return u
+        if r >= self.min_norm and float(np.dot(u, self._ref)) >= 0.5 * n * r:
+            return u  # the movement under way
+        self._ref = np.array(u, dtype=np.float64)  # a new one: its direction, then a pause
+        self._pause = int(round(lognormal(self._rng, self.mean_s, self.cv) / self._dt))
+        if self._pause > 0:
+            self._pause -= 1
+            return np.zeros_like(u)
+        return u
+
+
+@dataclasses.dataclass
+class Timid:
+    """Pushes the sticks only ``scale`` of the way its intent asks for.
+
+    A novice's deflections are smaller and its machine slower (the workspace novices'
+    ``max_deflection`` and task-space speeds, :data:`~bsc_gym.human_models.
+    trench_operator.WORKSPACE_NOVICE`).
+    """
+
+    scale: float = 1.0
+
+    def __post_init__(self) -> None:
+        check_real("scale", self.scale, low=0.0, high=1.0, low_open=True)
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
+        pass
+
+    def __call__(self, u: np.ndarray) -> np.ndarray:  # noqa: D102
+        return self.scale * np.asarray(u, dtype=np.float64)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -62,6 +141,9 @@ class SurrogateTraits:
         motor_noise: sigma of signal-dependent noise ``u (1 + sigma eps)``.
         laggy_p: probability of repeating the last command (Reddy et al.: 0.8).
         noisy_p: probability of a uniformly random command (Reddy et al.: 0.15-0.5).
+        hesitation_s: mean pause before each new movement [s] (:class:`Hesitation`;
+            0: none).
+        deflection_scale: the fraction of its intent it pushes (:class:`Timid`).
     """
 
     reaction_delay_s: float = 0.0
@@ -71,10 +153,20 @@ class SurrogateTraits:
     motor_noise: float = 0.0
     laggy_p: float = 0.0
     noisy_p: float = 0.0
+    hesitation_s: float = 0.0
+    deflection_scale: float = 1.0
 
     def filters(self) -> list[MotorFilter]:
-        """The motor chain these traits make, in the scripted operators' order."""
+        """The motor chain these traits make, in the scripted operators' order.
+
+        The pauses and the timid push come first (they shape the movement it means);
+        then delay, intermittent corrections, axes, noise and Reddy's pilots.
+        """
         out: list[MotorFilter] = []
+        if self.hesitation_s > 0:
+            out.append(Hesitation(self.hesitation_s))
+        if self.deflection_scale < 1.0:
+            out.append(Timid(self.deflection_scale))
         if self.reaction_delay_s > 0:
             out.append(ReactionDelay(self.reaction_delay_s))
         if self.refractory_s > 0:
@@ -97,14 +189,39 @@ SURROGATE_PRESETS: dict[str, SurrogateTraits] = {
     "surrogate-noisy": SurrogateTraits(noisy_p=0.3),
 }
 
-#: Per-surrogate trait distributions of a novice population (``draw_trait`` specs). No
-#: reaction delay: the shipped quadrotor clone crashed on all 6 calibration seeds with a
-#: delay of 0.1 s (it never saw the states a late command leads to; measured with
-#: ``benchmarks/calibrate_surrogates.py``), so the novices differ in noise and coordination.
-SURROGATE_DISTRIBUTIONS: dict[str, tuple[str, Any, Any]] = {
-    "max_axes": ("choice", (2, 3), (0.5, 0.5)),
-    "motor_noise": ("uniform", 0.05, 0.25),
+#: Per task, the per-surrogate trait distributions of a novice population
+#: (``draw_trait`` specs), chosen on the calibration populations and seeds with
+#: ``benchmarks/calibrate_surrogates.py --task <task>`` so that the surrogate novices'
+#: manual stage is in the range of the task's scripted novices'.
+SURROGATE_DISTRIBUTIONS: dict[str, dict[str, tuple[str, Any, Any]]] = {
+    # No reaction delay: the shipped quadrotor clone crashed on all 6 calibration seeds
+    # with a delay of 0.1 s (it never saw the states a late command leads to), so the
+    # novices differ in noise and coordination.
+    "quadrotor": {
+        "max_axes": ("choice", (2, 3), (0.5, 0.5)),
+        "motor_noise": ("uniform", 0.05, 0.25),
+    },
+    # The clone digs at the skilled operator's pace (3 cycles of 12.7 s in 180 s), and
+    # delay, intermittent corrections or noise alone hardly slow it (0.4 s delay: 15.1 s
+    # cycles); what makes the workspace novices' cycles ~57 s is their pauses between
+    # phases and slower motion, so the surrogate novices pause before each new movement
+    # and push part of the way (timid 0.6 with pauses of 2 s: 2.33 cycles of 51.9 s,
+    # 1.44 kg on the calibration seeds). One axis at a time, or two axes with noise 0.2
+    # on top, leave them stuck (1.67 / 1.33 cycles, 0.42 / 0.37 kg), so no axis limit.
+    "excavator": {
+        "deflection_scale": ("uniform", 0.6, 0.8),
+        "hesitation_s": ("uniform", 1.5, 2.5),
+        "motor_noise": ("uniform", 0.05, 0.15),
+    },
 }
+
+
+def distributions(task: str) -> dict[str, tuple[str, Any, Any]]:
+    """The surrogate novices' trait distributions of ``task`` (a clear error if none)."""
+    if task not in SURROGATE_DISTRIBUTIONS:
+        raise ConfigError(f"task: surrogate novices are calibrated for "
+                          f"{sorted(SURROGATE_DISTRIBUTIONS)}, not {task!r}")
+    return SURROGATE_DISTRIBUTIONS[task]
 
 
 def load_policy(policy: Any) -> Any:
@@ -149,17 +266,30 @@ class PolicyOperator:
         self.dt = float(dt)
         self.chain = MotorChain(traits.filters())
         self._rng = np.random.default_rng(0)
+        self._history: bool | None = None  # whether it takes its last intent
+        self._last = np.zeros(self.dim)
 
     def reset(self, *, seed: int | None, plan: Any) -> None:
         """Start an episode (``plan`` is not used: the policy reads the observation)."""
         self._rng = np.random.default_rng(seed)
         self.chain.reset(self._rng, self.dt, self.dim)
+        self._last = np.zeros(self.dim)
 
     def intent(self, observation: np.ndarray) -> np.ndarray:
-        """The command the policy means for ``observation`` (before the motor filters)."""
-        action, _ = self.policy.predict(np.asarray(observation, dtype=np.float32),
-                                        deterministic=True)
-        return np.clip(np.asarray(action, dtype=np.float64).reshape(self.dim), -1.0, 1.0)
+        """The command the policy means for ``observation`` (before the motor filters).
+
+        The policy's input is :func:`~.bc.policy_input` of the observation and, for a
+        policy that takes it (:func:`~.bc.takes_last_intent`, read from its observation
+        width), the intent of the step before (zero after :meth:`reset`).
+        """
+        obs = np.asarray(observation, dtype=np.float32).reshape(-1)
+        if self._history is None:
+            self._history = takes_last_intent(self.policy, obs.shape[0], self.dim)
+        x = policy_input(obs, self._last if self._history else None)
+        action, _ = self.policy.predict(x, deterministic=True)
+        u = np.clip(np.asarray(action, dtype=np.float64).reshape(self.dim), -1.0, 1.0)
+        self._last = u
+        return u
 
     def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         """The command that reaches the stick this step."""
@@ -193,17 +323,19 @@ def make_surrogate(name: str, *, task: str, dt: float, operator_id: str | None =
 
 def surrogate_population(n: int, seed: int, *, task: str, dt: float, policy: Any = None,
                          **overrides: Any) -> list[PolicyOperator]:
-    """``n`` surrogate novices with traits drawn from :data:`SURROGATE_DISTRIBUTIONS`.
+    """``n`` surrogate novices with traits drawn from the task's distributions.
 
-    Member ``i`` is ``surrogate-s<seed>-<i>``; the same ``(n, seed)`` gives the same
-    traits (and one shared policy).
+    The distributions are :data:`SURROGATE_DISTRIBUTIONS` ``[task]``. Member ``i`` is
+    ``surrogate-s<seed>-<i>``; the same ``(n, seed)`` gives the same traits (and one
+    shared policy).
     """
     check_int("n", n, low=1)
+    dists = distributions(task)
     model = _policy_of(task, policy)
     rng = np.random.default_rng(seed)
     people = []
     for i in range(n):
-        drawn = {k: draw_trait(rng, spec) for k, spec in SURROGATE_DISTRIBUTIONS.items()}
+        drawn = {k: draw_trait(rng, spec) for k, spec in dists.items()}
         traits = dataclasses.replace(SurrogateTraits(correction_threshold=0.2),
                                      **{**drawn, **overrides})
         people.append(PolicyOperator(model, traits, f"surrogate-s{seed}-{i:02d}", dt=dt))
