@@ -27,9 +27,12 @@ from ..wrappers import BlendedSharedControl
 #: Assistance conditions: how the operator's input reaches the env (``isna`` and
 #: ``gamepad``: the manipulator interfaces of §7.2, for the UR5 tasks).
 CONDITIONS = ("manual", "bsc", "bsc_sa", "bsc_noca", "isna", "gamepad", "vision",
-              "copilot-residual", "copilot-reddy")
+              "copilot-residual", "copilot-reddy", "copilot-random")
 #: Learned copilots (:mod:`bsc_gym.rl.copilot`): ``model_path`` is the policy file.
 COPILOT_CONDITIONS = ("copilot-residual", "copilot-reddy")
+#: The copilots' control: a uniformly random residual at the residual copilot's scale
+#: (:class:`~bsc_gym.rl.copilot.RandomCopilot`, seeded by the run), no model.
+RANDOM_COPILOT = "copilot-random"
 INTERFACE_CONDITIONS = ("isna", "gamepad", "vision")
 LB_PER_KG = 2.2046226218
 
@@ -78,7 +81,8 @@ class RunSpec:
         if self.condition not in CONDITIONS:
             raise ValueError(f"condition: expected one of {list(CONDITIONS)}, "
                              f"got {self.condition!r}")
-        if self.condition not in ("manual", *INTERFACE_CONDITIONS) and self.model_path is None:
+        if self.condition not in ("manual", RANDOM_COPILOT, *INTERFACE_CONDITIONS) \
+                and self.model_path is None:
             raise ValueError(f"model_path: condition {self.condition!r} needs a learned model")
         if self.cycles < 1:
             raise ValueError(f"cycles: expected at least 1, got {self.cycles}")
@@ -130,6 +134,10 @@ def make_env(spec: RunSpec) -> gym.Env:
         if spec.condition == "vision":
             return VisionSharedControl(env, scales=scales)
         return GameControllerInterface(env, scales=scales)
+    if spec.condition == RANDOM_COPILOT:
+        from ..rl.copilot import CopilotAssist, RandomCopilot
+
+        return CopilotAssist(env, RandomCopilot(env.action_space.shape[0]), "residual")
     assert spec.model_path is not None
     if spec.condition in COPILOT_CONDITIONS:
         from ..rl.copilot import CopilotAssist

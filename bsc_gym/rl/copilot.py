@@ -85,6 +85,28 @@ class PopulationOperator:
         return {"kind": "population", "members": [m.operator_id for m in self.members]}
 
 
+class RandomCopilot:
+    """A copilot whose action is uniformly random in [-1, 1] (a control condition).
+
+    Run as a ``residual`` copilot it perturbs the operator's command by at most the
+    residual scale, as an untrained residual copilot with a wide policy would: what a
+    learned residual copilot must beat for its effect to be learned, not noise. Its
+    stream restarts from each reset's seed (:meth:`reseed`), so a seeded run repeats.
+    """
+
+    def __init__(self, dim: int) -> None:
+        self.dim = int(dim)
+        self._rng = np.random.default_rng(0)
+
+    def reseed(self, seed: int | None) -> None:
+        """Restart the stream from ``seed``."""
+        self._rng = np.random.default_rng(seed)
+
+    def predict(self, observation: Any, deterministic: bool = True) -> tuple[Any, None]:
+        """A uniform action (``deterministic`` is ignored: it is the control's point)."""
+        return self._rng.uniform(-1.0, 1.0, self.dim).astype(np.float32), None
+
+
 class CopilotAssist(gym.Wrapper):
     """A trained copilot between an operator (the action) and the env.
 
@@ -94,7 +116,7 @@ class CopilotAssist(gym.Wrapper):
 
     Args:
         env: the task env.
-        policy: the copilot (an SB3 model or its path).
+        policy: the copilot (an SB3 model or its path, or a :class:`RandomCopilot`).
         kind: ``"reddy"`` or ``"residual"`` (the combination it was trained with).
     """
 
@@ -110,6 +132,10 @@ class CopilotAssist(gym.Wrapper):
     def reset(self, **kwargs: Any) -> Any:
         """Reset the env; remember the observation the copilot will see."""
         obs, info = self.env.reset(**kwargs)
+        if isinstance(self.policy, RandomCopilot):
+            seed = kwargs.get("seed")
+            self.policy.reseed(None if seed is None else int(
+                np.random.SeedSequence([int(seed), 0xC0]).generate_state(1)[0]))
         self._obs = obs
         return obs, info
 

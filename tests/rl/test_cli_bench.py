@@ -34,11 +34,12 @@ def test_bench_copilot_vs_bsc_smoke(tmp_path, name):
             str(tmp_path / "b"), "--backend", "sequential", "--quiet"]
     assert main(args) == 0
     per_op = pd.read_csv(tmp_path / "b" / "per_operator.csv")
-    assert set(per_op["condition"]) == {"manual", "bsc", "copilot-residual", "copilot-reddy"}
+    assert set(per_op["condition"]) == {"manual", "bsc", "copilot-residual", "copilot-reddy",
+                                        "copilot-random"}
     assert per_op.groupby("condition").size().eq(4).all()
     assert "Where a copilot beats BSC" in (tmp_path / "b" / "report.md").read_text()
     runs = sorted((tmp_path / "b" / "runs").glob("*.parquet"))
-    assert len(runs) == 4 * 4  # 4 groups x 4 conditions, one file each
+    assert len(runs) == 4 * 5  # 4 groups x 5 conditions, one file each
     mtimes = [r.stat().st_mtime for r in runs]
     assert main(args) == 0  # resumes: nothing flies again
     assert [r.stat().st_mtime for r in runs] == mtimes

@@ -103,3 +103,21 @@ def test_excavator_copilot_trains_and_assists_at_a_tiny_budget(tmp_path):
     change = info["command"] - u_h
     assert np.all(np.abs(change) <= 0.3 + 1e-6)  # the residual scale bounds the copilot
     env.close()
+
+
+def test_random_copilot_control_is_seeded_by_the_reset_and_bounded_by_the_scale():
+    import gymnasium as gym
+
+    from bsc_gym.rl.copilot import CopilotAssist, RandomCopilot
+
+    def commands(seed):
+        env = CopilotAssist(gym.make("bsc/QuadrotorAcrobatics-v0"), RandomCopilot(3),
+                            "residual")
+        env.reset(seed=seed)
+        out = [env.step(np.zeros(3, dtype=np.float32))[4]["command"] for _ in range(5)]
+        env.close()
+        return np.array(out)
+
+    a = commands(3)
+    assert np.array_equal(a, commands(3)) and not np.array_equal(a, commands(4))
+    assert 0 < np.abs(a).max() <= 0.3 + 1e-6

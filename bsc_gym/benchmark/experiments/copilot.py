@@ -4,7 +4,9 @@ One of the four uses of the design card (RL operator surrogates and learned copi
 issue #16). Each held-out operator works unassisted (``manual``), with BSC over the
 subgoals learned from a demonstration (as the task's own BSC benchmark), and with each
 shipped copilot of the task (``copilot-residual``, ``copilot-reddy``;
-:mod:`bsc_gym.rl.copilot`), every condition from the same env seed (paired). The
+:mod:`bsc_gym.rl.copilot`), and with a uniformly random residual at the residual
+copilot's scale (``copilot-random``, the control: does a learned residual do better than
+perturbing the operator at random?), every condition from the same env seed (paired). The
 copilots were trained against the population
 :data:`~bsc_gym.rl.copilot.TRAINING_POPULATION_SEED` of the task's training operators
 (:func:`~bsc_gym.rl.copilot.training_population`); every operator here is held out:
@@ -14,10 +16,10 @@ What is task-specific (the env, the groups, the metrics, the BSC model, the epis
 is a :class:`CopilotBench`, defined next to each task's other experiments:
 :data:`~.excavator.COPILOT_BENCH` (``copilot-vs-bsc``, the main case) and
 :data:`~.quadrotor.COPILOT_BENCH` (``copilot-vs-bsc-quadrotor``). Paired statistics
-(manual -> each assistance, and BSC -> each copilot) per group, as the other reports, and
-how each copilot's effect over manual varies with the operators' traits. Every run is a
-stored run (``runs/``: resumable, verified; a copilot run's id hashes the policy file),
-summarised in ``per_operator.csv``.
+(manual -> each assistance, BSC -> each copilot, random -> residual) per group, as the
+other reports, and how each copilot's effect over manual varies with the operators'
+traits. Every run is a stored run (``runs/``: resumable, verified; a copilot run's id
+hashes the policy file), summarised in ``per_operator.csv``.
 """
 
 from __future__ import annotations
@@ -32,11 +34,11 @@ from typing import Any
 import pandas as pd
 
 from ...human_models.spec import OperatorSpec
-from ..protocol import COPILOT_CONDITIONS, RunSpec
+from ..protocol import COPILOT_CONDITIONS, RANDOM_COPILOT, RunSpec
 from ..report import fmt, stats_lines, write_report
 from ..runs import Options, defaults, run_specs
 
-CONDITIONS = ("manual", "bsc", *COPILOT_CONDITIONS)
+CONDITIONS = ("manual", "bsc", *COPILOT_CONDITIONS, RANDOM_COPILOT)
 
 
 @dataclass(frozen=True)
@@ -88,7 +90,7 @@ def run_list(bench: CopilotBench, opts: Options, model_path: Any) -> list[RunSpe
     """
     from ...rl.pretrained import copilot_path
 
-    paths = {"manual": None, "bsc": str(model_path),
+    paths = {"manual": None, "bsc": str(model_path), RANDOM_COPILOT: None,
              **{c: str(copilot_path(bench.task, c.removeprefix("copilot-")))
                 for c in COPILOT_CONDITIONS}}
     fields = bench.run_fields(opts)
@@ -163,6 +165,16 @@ def trait_lines(bench: CopilotBench, per: pd.DataFrame, group: str) -> list[str]
             "operator's traits (Spearman, per operator):", ""] + lines + [""]
 
 
+def _versus(bench: CopilotBench, sub: pd.DataFrame, cond: str, ref: str) -> str:
+    """``"beats REF (better a vs b, worse c vs d)"`` or ``"does not beat REF (...)"``."""
+    c, r = sub[sub["condition"] == cond], sub[sub["condition"] == ref]
+    up_c, up_r = float(c[bench.better].mean()), float(r[bench.better].mean())
+    dn_c, dn_r = float(c[bench.worse].mean()), float(r[bench.worse].mean())
+    word = "beats" if up_c > up_r and not dn_c > dn_r else "does not beat"
+    return (f"{word} {ref} ({bench.better} {fmt(up_c)} vs {fmt(up_r)}, {bench.worse} "
+            f"{fmt(dn_c)} vs {fmt(dn_r)})")
+
+
 def copilot_bench(bench: CopilotBench, opts: Options) -> pathlib.Path:
     """Run ``bench``: manual vs BSC vs the task's copilots, on held-out operators."""
     opts = defaults(opts, *bench.size)
@@ -187,21 +199,21 @@ def copilot_bench(bench: CopilotBench, opts: Options) -> pathlib.Path:
     for group, _ in bench.groups:
         sub = per[per["group"] == group]
         lines += ["", f"## {group}", ""]
-        for a, b in [("manual", c) for c in CONDITIONS[1:]] + [("bsc", c)
-                                                               for c in CONDITIONS[2:]]:
+        pairs = ([("manual", c) for c in CONDITIONS[1:]] + [("bsc", c) for c in CONDITIONS[2:]]
+                 + [(RANDOM_COPILOT, "copilot-residual")])
+        for a, b in pairs:
             lines += [f"{a} -> {b}:", ""]
             lines += stats_lines(sub, a, b, bench.metrics, record=opts, scope=group) + [""]
         lines += trait_lines(bench, per, group)
-        for cond in CONDITIONS[2:]:
-            c, bsc = sub[sub["condition"] == cond], sub[sub["condition"] == "bsc"]
-            up_c, up_b = float(c[bench.better].mean()), float(bsc[bench.better].mean())
-            dn_c, dn_b = float(c[bench.worse].mean()), float(bsc[bench.worse].mean())
-            word = "beats" if up_c > up_b and not dn_c > dn_b else "does not beat"
-            verdict.append(f"- {group}: {cond} {word} BSC ({bench.better} {fmt(up_c)} vs "
-                           f"{fmt(up_b)}, {bench.worse} {fmt(dn_c)} vs {fmt(dn_b)}).")
+        for cond in COPILOT_CONDITIONS:
+            cells = [_versus(bench, sub, cond, ref) for ref in ("bsc", "manual",
+                                                                  RANDOM_COPILOT)]
+            verdict.append(f"- {group}, {cond}: " + "; ".join(cells) + ".")
     lines += ["## Where a copilot beats BSC and where it fails", "",
-              f"By the group means ({bench.better} higher and {bench.worse} no higher; the "
-              "paired tests above say whether a difference is more than noise):", ""]
+              f"By the group means (beats: {bench.better} higher and {bench.worse} no "
+              "higher; the paired tests above say whether a difference is more than "
+              "noise), each learned copilot against BSC, against the operator alone and "
+              "against the random residual:", ""]
     lines += verdict + [""]
     return write_report(opts, lines)
 

@@ -723,7 +723,9 @@ def copilot_per_operator(rows: pd.DataFrame) -> pd.DataFrame:
 
     ``sand_lb_per_min``: sand in the truck at the end over the episode's minutes;
     ``cycles``: cycles completed; ``cycle_time_s``: their mean (NaN without one);
-    ``lost_kg``: sand lost outside trench and truck.
+    ``lost_kg``: sand lost outside trench and truck, below 1 mg taken as 0 (the soil
+    bookkeeping leaves floating-point residues of +-1e-17 kg, which would turn a % change
+    from a spill-free baseline into 1e19 %).
     """
     from ..protocol import LB_PER_KG
 
@@ -731,6 +733,7 @@ def copilot_per_operator(rows: pd.DataFrame) -> pd.DataFrame:
     out = g.agg(truck_kg=("truck_load_kg", "first"), episode_time_s=("episode_time_s", "first"),
                 cycles=("completed_cycles", "first"), lost_kg=("lost_kg", "first"),
                 mean_authority=("mean_authority", "first")).reset_index()
+    out["lost_kg"] = out["lost_kg"].where(out["lost_kg"].abs() >= 1e-6, 0.0)
     out["sand_lb_per_min"] = out["truck_kg"] * LB_PER_KG / (out["episode_time_s"] / 60.0)
     done = rows[rows["cycle"] > 0].groupby(["condition", "operator_id"]).agg(
         cycle_time_s=("cycle_time_s", "mean")).reset_index()
