@@ -14,7 +14,8 @@ ranges of ``bsc_gym.rl.surrogate.SURROGATE_DISTRIBUTIONS`` were chosen):
   ``bsc/ExcavatorTrenchLoad-v1`` (the scripted novices are the workspace operators,
   ``workspace_novices``; the skilled one does 3 cycles of ~12.7 s).
 
-Usage: ``python benchmarks/calibrate_surrogates.py [--task excavator] [--n 6] [--variants]``
+Usage: ``python benchmarks/calibrate_surrogates.py [--task excavator] [--n 6]
+[--variants | --variants-only]``
 """
 
 from __future__ import annotations
@@ -60,7 +61,11 @@ VARIANTS: dict[str, dict[str, SurrogateTraits]] = {
                   "2 axes": SurrogateTraits(max_axes=2),
                   "laggy 0.5": SurrogateTraits(laggy_p=0.5),
                   "laggy 0.8": SurrogateTraits(laggy_p=0.8),
-                  "noisy 0.3": SurrogateTraits(noisy_p=0.3)},
+                  "noisy 0.3": SurrogateTraits(noisy_p=0.3),
+                  "timid 0.7": SurrogateTraits(deflection_scale=0.7),
+                  "pauses 2 s": SurrogateTraits(hesitation_s=2.0),
+                  "timid 0.7, pauses 2 s": SurrogateTraits(deflection_scale=0.7,
+                                                           hesitation_s=2.0)},
 }
 
 
@@ -108,18 +113,19 @@ def main() -> None:
     p.add_argument("--task", choices=sorted(TASKS), default="quadrotor")
     p.add_argument("--n", type=int, default=6)
     p.add_argument("--variants", action="store_true")
+    p.add_argument("--variants-only", action="store_true", help="only the variants")
     args = p.parse_args()
     run, dt, scripted = TASKS[args.task]
-    for seed in CALIBRATION_POPULATION_SEEDS:
+    for seed in () if args.variants_only else CALIBRATION_POPULATION_SEEDS:
         run(scripted(args.n, seed, dt), f"scripted novices (pop {seed})")
         run(surrogate_population(args.n, seed, task=args.task, dt=dt),
             f"surrogate novices (pop {seed})")
-    if args.task == "excavator":
+    if args.task == "excavator" and not args.variants_only:
         skilled = OperatorSpec(preset="skilled", task=args.task).build(dt)  # the demonstrator
         run([skilled] * args.n, "workspace skilled")
-    for name in SURROGATE_PRESETS:
+    for name in () if args.variants_only else SURROGATE_PRESETS:
         run([make_operator(name, task=args.task, dt=dt)] * args.n, name)
-    if args.variants:
+    if args.variants or args.variants_only:
         for name, traits in VARIANTS[args.task].items():
             run([PolicyOperator(expert_path(args.task), traits, name, dt=dt)] * args.n,
                 f"variant: {name}")

@@ -17,7 +17,8 @@ Presets (:data:`SURROGATE_PRESETS`, ``make_operator("surrogate-novice", task=...
 - ``surrogate-novice``: two axes at a time, motor noise 0.2 (the scripted novice's
   noise, :data:`~bsc_gym.human_models.presets.NOVICE`; a reaction delay or
   intermittent corrections make the shipped clone crash or hover, see
-  :data:`SURROGATE_DISTRIBUTIONS`);
+  :data:`SURROGATE_DISTRIBUTIONS`); on the excavator (:data:`TASK_PRESETS`) pauses of
+  2 s before each new movement, pushes 0.7 of the way, noise 0.1;
 - ``surrogate-laggy``: repeats its last command with p = 0.8 (Reddy et al. 2018);
 - ``surrogate-noisy``: a uniformly random command with p = 0.3 (Reddy et al. 2018).
 
@@ -189,6 +190,14 @@ SURROGATE_PRESETS: dict[str, SurrogateTraits] = {
     "surrogate-noisy": SurrogateTraits(noisy_p=0.3),
 }
 
+#: Presets a task replaces (the rest are :data:`SURROGATE_PRESETS`'): the excavator's
+#: novice is the middle of its population (:data:`SURROGATE_DISTRIBUTIONS`), since two
+#: axes with noise 0.2 leave the excavator clone at the skilled pace (13.0 s cycles).
+TASK_PRESETS: dict[str, dict[str, SurrogateTraits]] = {
+    "excavator": {"surrogate-novice": SurrogateTraits(deflection_scale=0.7,
+                                                      hesitation_s=2.0, motor_noise=0.1)},
+}
+
 #: Per task, the per-surrogate trait distributions of a novice population
 #: (``draw_trait`` specs), chosen on the calibration populations and seeds with
 #: ``benchmarks/calibrate_surrogates.py --task <task>`` so that the surrogate novices'
@@ -202,12 +211,16 @@ SURROGATE_DISTRIBUTIONS: dict[str, dict[str, tuple[str, Any, Any]]] = {
         "motor_noise": ("uniform", 0.05, 0.25),
     },
     # The clone digs at the skilled operator's pace (3 cycles of 12.7 s in 180 s), and
-    # delay, intermittent corrections or noise alone hardly slow it (0.4 s delay: 15.1 s
-    # cycles); what makes the workspace novices' cycles ~57 s is their pauses between
-    # phases and slower motion, so the surrogate novices pause before each new movement
-    # and push part of the way (timid 0.6 with pauses of 2 s: 2.33 cycles of 51.9 s,
-    # 1.44 kg on the calibration seeds). One axis at a time, or two axes with noise 0.2
-    # on top, leave them stuck (1.67 / 1.33 cycles, 0.42 / 0.37 kg), so no axis limit.
+    # delay, intermittent corrections or noise alone hardly slow it (delay 0.4 s: 15.1 s
+    # cycles; noise 0.2: 13.0 s); what makes the workspace novices' cycles ~57 s is
+    # their pauses between phases and slower motion, so these novices pause before each
+    # new movement and push part of the way (timid 0.7: 17.2 s; pauses of 2 s: 45.6 s,
+    # 0.91 kg; both: 51.2 s, 1.02 kg). No axis limit: one axis at a time leaves the
+    # clone stuck (1.67 cycles, 0.42 kg). With these ranges, populations 101 / 102:
+    # 2.50 / 1.67 cycles of 54.1 / 39.4 s, 1.10 / 0.92 kg (scripted workspace novices:
+    # 2.83 / 2.33 cycles of 56.5 / 56.8 s, 1.82 / 1.45 kg): near their pace, below them
+    # in cycles and sand, because paused or timid the clone sometimes stalls (the
+    # surrogate populations have people with 1 cycle, the scripted ones none).
     "excavator": {
         "deflection_scale": ("uniform", 0.6, 0.8),
         "hesitation_s": ("uniform", 1.5, 2.5),
@@ -313,7 +326,8 @@ def make_surrogate(name: str, *, task: str, dt: float, operator_id: str | None =
         raise ValueError(f"name: unknown surrogate preset {name!r}; expected one of "
                          f"{sorted(SURROGATE_PRESETS)}")
     try:
-        traits = dataclasses.replace(SURROGATE_PRESETS[name], **overrides)
+        base = TASK_PRESETS.get(task, {}).get(name, SURROGATE_PRESETS[name])
+        traits = dataclasses.replace(base, **overrides)
     except TypeError:
         known = [f.name for f in dataclasses.fields(SurrogateTraits)]
         raise ValueError(f"overrides: unknown surrogate trait(s) in {sorted(overrides)}; "

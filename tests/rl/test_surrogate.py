@@ -109,6 +109,8 @@ def test_excavator_presets_build_and_the_expert_digs_a_cycle():
     for name in SURROGATE_PRESETS:
         op = make_operator(name, task="excavator", dt=0.05)
         assert op.dim == 4 and op.traits()["kind"] == "surrogate"
+    novice = make_operator("surrogate-novice", task="excavator", dt=0.05).traits()
+    assert novice["hesitation_s"] == 2.0 and novice["max_axes"] is None  # its own preset
     op = make_operator("surrogate-expert", task="excavator", dt=0.05)
     assert op.policy.observation_space.shape == (19 + 4,)
     run = run_operator(gym.make(EXC, max_episode_steps=600), op, cycles=1, seed=5000)
