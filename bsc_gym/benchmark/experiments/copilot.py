@@ -16,7 +16,7 @@ What is task-specific (the env, the groups, the metrics, the BSC model, the epis
 is a :class:`CopilotBench`, defined next to each task's other experiments:
 :data:`~.excavator.COPILOT_BENCH` (``copilot-vs-bsc``, the main case) and
 :data:`~.quadrotor.COPILOT_BENCH` (``copilot-vs-bsc-quadrotor``). Paired statistics
-(manual -> each assistance, BSC -> each copilot, random -> residual) per group, as the
+(manual -> each assistance, BSC -> each copilot, random -> each copilot) per group, as the
 other reports, and how each copilot's effect over manual varies with the operators'
 traits. Every run is a stored run (``runs/``: resumable, verified; a copilot run's id
 hashes the policy file), summarised in ``per_operator.csv``.
@@ -200,7 +200,7 @@ def copilot_bench(bench: CopilotBench, opts: Options) -> pathlib.Path:
         sub = per[per["group"] == group]
         lines += ["", f"## {group}", ""]
         pairs = ([("manual", c) for c in CONDITIONS[1:]] + [("bsc", c) for c in CONDITIONS[2:]]
-                 + [(RANDOM_COPILOT, "copilot-residual")])
+                 + [(RANDOM_COPILOT, c) for c in COPILOT_CONDITIONS])
         for a, b in pairs:
             lines += [f"{a} -> {b}:", ""]
             lines += stats_lines(sub, a, b, bench.metrics, record=opts, scope=group) + [""]
