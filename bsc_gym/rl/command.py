@@ -102,6 +102,6 @@ def add_train(sub: Any, common: argparse.ArgumentParser, positive_int: Any) -> N
     q.add_argument("--preset", default="skilled", help="scripted preset (default skilled)")
     q.add_argument("--epochs", type=positive_int, default=80, help="default 80")
     q.add_argument("--dagger", type=int, default=None, metavar="ROUNDS",
-                   help="DAgger rounds after the first fit (default: the task's, 4 for the "
+                   help="DAgger rounds after the first fit (default: the task's, 1 for the "
                         "excavator, 0 for the quadrotor)")
     q.set_defaults(func=_bc)

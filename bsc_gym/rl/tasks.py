@@ -17,10 +17,15 @@ Both train on the ``"dense"`` reward of their task (``task={"reward": "dense"}``
 Who a copilot trains against (``copilot_operators``): on the quadrotor the surrogate
 novices (the shipped behaviour clone through motor filters, :mod:`.surrogate`); on the
 excavator the task's scripted novices (the workspace operators) of a training
-population seed, because its behaviour clone does not dig: with or without DAgger it
-stood still on every calibration seed (0 cycles in 180 s against the skilled
-demonstrator's 3; ``benchmarks/calibrate_surrogates.py --task excavator``), so a
-copilot trained against it would learn to assist a machine that stands still.
+population seed. The excavator's surrogate novices are the weaker stand-in there: on the
+calibration populations they complete 2.50 and 1.67 of 3 cycles against the scripted
+novices' 2.83 and 2.33 (``benchmarks/calibrate_surrogates.py --task excavator``), and
+when the shipped copilots were trained the clone did not dig at all; so the surrogates
+are one of the excavator benchmark's held-out kinds instead.
+
+The excavator's clone digs with two things (:mod:`.bc`): it learns the demonstrator's
+intent before its motor chain, with its own last intent as input, and one DAgger round
+(``dagger_rounds=1``; more rounds measured worse: 1-2 cycles after 2, none after 3).
 """
 
 from __future__ import annotations
@@ -43,7 +48,7 @@ class RLTask:
         hyper: keyword arguments of the SB3 algorithm.
         n_envs: parallel envs (``DummyVecEnv``: on 2 cores the synchronous vector env
             is the faster one, FACTS.md).
-        dagger_rounds: DAgger rounds of the task's behaviour clone (:func:`.bc.dagger`).
+        dagger_rounds: DAgger rounds of the task's behaviour clone (:func:`.bc.dagger_round`).
         copilot_operators: ``"surrogate"`` (surrogate novices) or ``"scripted"`` (the
             task's scripted novices): the population a copilot trains against.
         copilot_hyper: PPO's arguments for the task's copilots (default: ``hyper`` when
@@ -79,7 +84,7 @@ TASKS: dict[str, RLTask] = {
         "excavator", "bsc/ExcavatorTrenchLoad-v1", 1200, "SAC",
         {"learning_starts": 1000, "batch_size": 256, "learning_rate": 3e-4, "gamma": 0.99,
          "train_freq": 4, "gradient_steps": 1, "policy_kwargs": {"net_arch": [64, 64]}},
-        n_envs=2, dagger_rounds=4, copilot_operators="scripted",
+        n_envs=2, dagger_rounds=1, copilot_operators="scripted",
         # Copilots: PPO (as on the quadrotor; an additive copilot's exploration must stay
         # small, log_std -1); gamma 0.995 at 20 Hz is a 10 s horizon, about one dig or
         # one swing (0.99 would be 5 s of a 57 s novice cycle), rollouts of 2 x 1024.

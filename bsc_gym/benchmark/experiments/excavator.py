@@ -763,6 +763,7 @@ def _copilot_bench() -> CopilotBench:
         name="copilot-vs-bsc", task="excavator", env_id=COPILOT_ENV_ID,
         groups=(("workspace novices", novice("")),
                 ("plan-following novices", novice("plan-following")),
+                ("surrogate novices", novice("surrogate")),
                 ("laggy skilled", pilot("laggy")), ("noisy skilled", pilot("noisy"))),
         metrics=(("sand_lb_per_min", "sand [lb/min]"), ("cycles", "cycles"),
                  ("cycle_time_s", "cycle time [s]"), ("lost_kg", "lost [kg]")),
@@ -771,13 +772,15 @@ def _copilot_bench() -> CopilotBench:
         better="sand_lb_per_min", worse="lost_kg", bsc_model=copilot_bsc_model,
         per_operator=copilot_per_operator, run_fields=_copilot_fields,
         setting=_copilot_setting, size=(8, 3),
-        traits=("reaction_delay_s", "refractory_s", "motor_noise", "model_accuracy"))
+        traits=("reaction_delay_s", "refractory_s", "motor_noise", "model_accuracy",
+                "hesitation_s", "deflection_scale"))
 
 
 #: The excavator's copilot-vs-BSC benchmark (:mod:`.copilot`): workspace novices of the
-#: evaluation seed (the training kind, unseen people), plan-following novices (a kind
-#: the copilots never saw) and the skilled workspace operator degraded as Reddy et al.'s
-#: laggy and noisy pilots (kinds never seen).
+#: evaluation seed (the training kind, unseen people), plan-following novices and
+#: surrogate novices (the behaviour clone through motor filters; kinds the copilots
+#: never saw), and the skilled workspace operator degraded as Reddy et al.'s laggy and
+#: noisy pilots (kinds never seen).
 COPILOT_BENCH = _copilot_bench()
 
 

@@ -1,9 +1,11 @@
 """How the excavator's synthetic operators read the machine, and the benchmark's operators.
 
-Two families (``OperatorSpec.family``): ``"workspace"`` (the default) are people with
+Families (``OperatorSpec.family``): ``"workspace"`` (the default) are people with
 their own task-space goals (:mod:`bsc_gym.human_models.trench_operator`);
 ``"plan-following"`` are the earlier joint-space operators that servo toward the plan's
-subgoals (:mod:`bsc_gym.human_models.operator`), kept to compare against.
+subgoals (:mod:`bsc_gym.human_models.operator`), kept to compare against;
+``"surrogate"`` are policy-driven (:mod:`bsc_gym.rl.surrogate`: the behaviour clone of
+the skilled workspace operator through motor filters; needs the ``rl`` extra).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from ...human_models.motor import Laggy, Noisy
 from ...human_models.operator import ObservationLayout
 from .task import OBSERVATION_STRUCTURE as _OBS
 
-FAMILIES = ("workspace", "plan-following")
+FAMILIES = ("workspace", "plan-following", "surrogate")
 #: Workspace presets made from the skilled workspace operator by Reddy, Dragan & Levine
 #: 2018's degradations (:mod:`bsc_gym.human_models.degraded`): ``laggy`` repeats its last
 #: command with p = 0.8, ``noisy`` gives a random one with p = 0.3 (the same values as
@@ -38,6 +40,10 @@ def build_operator(spec: Any, dt: float, interface: str | None = None) -> Any:
     if family not in FAMILIES:
         raise ValueError(f"family: expected one of {list(FAMILIES)} for the excavator, "
                          f"got {spec.family!r}")
+    if family == "surrogate":  # policy-driven (the shipped clone through motor filters)
+        from ...rl.surrogate import surrogate_from_spec
+
+        return surrogate_from_spec(spec, dt)
     if family == "plan-following":
         from ...human_models.presets import scripted_from_spec
 
