@@ -27,8 +27,9 @@ def test_train_bad_task_is_a_usage_error(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["copilot-vs-bsc", "copilot-vs-bsc-quadrotor"])
-def test_bench_copilot_vs_bsc_smoke(tmp_path, name):
+@pytest.mark.parametrize("name,groups", [("copilot-vs-bsc", 5),
+                                         ("copilot-vs-bsc-quadrotor", 4)])
+def test_bench_copilot_vs_bsc_smoke(tmp_path, name, groups):
     """One operator per group, one cycle: every condition runs as a stored run; resumes."""
     args = ["bench", name, "--operators", "1", "--cycles", "1", "--out",
             str(tmp_path / "b"), "--backend", "sequential", "--quiet"]
@@ -36,10 +37,10 @@ def test_bench_copilot_vs_bsc_smoke(tmp_path, name):
     per_op = pd.read_csv(tmp_path / "b" / "per_operator.csv")
     assert set(per_op["condition"]) == {"manual", "bsc", "copilot-residual", "copilot-reddy",
                                         "copilot-random"}
-    assert per_op.groupby("condition").size().eq(4).all()
+    assert per_op.groupby("condition").size().eq(groups).all()
     assert "Where a copilot beats BSC" in (tmp_path / "b" / "report.md").read_text()
     runs = sorted((tmp_path / "b" / "runs").glob("*.parquet"))
-    assert len(runs) == 4 * 5  # 4 groups x 5 conditions, one file each
+    assert len(runs) == groups * 5  # groups x 5 conditions, one file each
     mtimes = [r.stat().st_mtime for r in runs]
     assert main(args) == 0  # resumes: nothing flies again
     assert [r.stat().st_mtime for r in runs] == mtimes
