@@ -289,7 +289,7 @@ def clone_operator(task: str, out: pathlib.Path, *, preset: str = "skilled",
         "dagger_rounds", dagger_rounds, low=0)
     fit = behaviour_clone(task_env_factory(t), x, y, pathlib.Path(out), epochs=epochs,
                           seed=seed, last_intent=history)
-    from .surrogate import load_policy
+    from .policies import load_policy
 
     for r in range(1, rounds + 1):
         xr, yr = dagger_round(long_env, op, load_policy(out), seeds, cycles, 0.5 ** r,

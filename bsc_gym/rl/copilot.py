@@ -121,7 +121,7 @@ class CopilotAssist(gym.Wrapper):
     """
 
     def __init__(self, env: gym.Env, policy: Any, kind: str) -> None:
-        from .surrogate import load_policy
+        from .policies import load_policy
 
         super().__init__(env)
         self.kind = kind

@@ -36,7 +36,6 @@ The policy of a task is its shipped expert (:func:`~.pretrained.expert_path`) un
 from __future__ import annotations
 
 import dataclasses
-import pathlib
 from typing import Any
 
 import numpy as np
@@ -54,8 +53,8 @@ from ..human_models.motor import (
     ReactionDelay,
 )
 from ..validation import check_int, check_real
-from . import require_rl
 from .bc import policy_input, takes_last_intent
+from .policies import load_policy
 
 
 @dataclasses.dataclass
@@ -235,24 +234,6 @@ def distributions(task: str) -> dict[str, tuple[str, Any, Any]]:
         raise ConfigError(f"task: surrogate novices are calibrated for "
                           f"{sorted(SURROGATE_DISTRIBUTIONS)}, not {task!r}")
     return SURROGATE_DISTRIBUTIONS[task]
-
-
-def load_policy(policy: Any) -> Any:
-    """An SB3 model from a path (``.zip``) or as given; a clear error without the extra."""
-    if not isinstance(policy, (str, pathlib.Path)):
-        return policy
-    require_rl(f"loading the policy {policy}")
-    import zipfile
-
-    from stable_baselines3 import PPO, SAC
-
-    path = pathlib.Path(policy)
-    if not path.is_file():
-        raise FileNotFoundError(f"policy: {str(path)!r} does not exist")
-    with zipfile.ZipFile(path) as z:
-        data = z.read("data").decode()
-    cls = SAC if '"actor"' in data or "SACPolicy" in data else PPO
-    return cls.load(path, device="cpu")
 
 
 class PolicyOperator:
