@@ -135,9 +135,9 @@ def make_env(spec: RunSpec) -> gym.Env:
             return VisionSharedControl(env, scales=scales)
         return GameControllerInterface(env, scales=scales)
     if spec.condition == RANDOM_COPILOT:
-        from ..rl.copilot import CopilotAssist, RandomCopilot
+        from ..rl.copilot import CopilotAssist
 
-        return CopilotAssist(env, RandomCopilot(env.action_space.shape[0]), "residual")
+        return CopilotAssist(env, "random", "residual")
     assert spec.model_path is not None
     if spec.condition in COPILOT_CONDITIONS:
         from ..rl.copilot import CopilotAssist

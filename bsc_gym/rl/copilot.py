@@ -107,7 +107,7 @@ class RandomCopilot:
         return self._rng.uniform(-1.0, 1.0, self.dim).astype(np.float32), None
 
 
-class CopilotAssist(gym.Wrapper):
+class CopilotAssist(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """A trained copilot between an operator (the action) and the env.
 
     ``step(u_h)``: the copilot sees ``[obs, u_h]`` (as in training), outputs ``a``
@@ -116,17 +116,23 @@ class CopilotAssist(gym.Wrapper):
 
     Args:
         env: the task env.
-        policy: the copilot (an SB3 model or its path, or a :class:`RandomCopilot`).
+        policy: the copilot: an SB3 model or its path, ``"random"`` (a
+            :class:`RandomCopilot` of the env's action size) or a :class:`RandomCopilot`.
+            A path or ``"random"`` is recorded in the env's spec, so ``gym.make`` of
+            ``env.spec`` rebuilds the wrapper.
         kind: ``"reddy"`` or ``"residual"`` (the combination it was trained with).
     """
 
     def __init__(self, env: gym.Env, policy: Any, kind: str) -> None:
         from .policies import load_policy
 
-        super().__init__(env)
+        recorded = str(policy) if isinstance(policy, (str, pathlib.Path)) else policy
+        gym.utils.RecordConstructorArgs.__init__(self, policy=recorded, kind=kind)
+        gym.Wrapper.__init__(self, env)
         self.kind = kind
         self.args = check_kind(kind)
-        self.policy = load_policy(policy)
+        self.policy = RandomCopilot(env.action_space.shape[0]) if policy == "random" \
+            else load_policy(policy)
         self._obs: Any = None
 
     def reset(self, **kwargs: Any) -> Any:

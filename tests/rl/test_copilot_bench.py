@@ -121,3 +121,26 @@ def test_random_copilot_control_is_seeded_by_the_reset_and_bounded_by_the_scale(
     a = commands(3)
     assert np.array_equal(a, commands(3)) and not np.array_equal(a, commands(4))
     assert 0 < np.abs(a).max() <= 0.3 + 1e-6
+
+
+@pytest.mark.parametrize("task,kind", [("excavator", "residual"), ("excavator", "reddy"),
+                                       ("quadrotor", "random")])
+def test_copilot_assist_passes_gymnasiums_checker(task, kind):
+    """``CopilotAssist`` (the copilot between an operator and the env) is a proper env."""
+    pytest.importorskip("stable_baselines3")
+    import gymnasium as gym
+    from gymnasium.utils.env_checker import check_env
+
+    from bsc_gym.rl.copilot import CopilotAssist, RandomCopilot
+    from bsc_gym.rl.pretrained import copilot_path
+    from bsc_gym.rl.tasks import rl_task
+
+    base = gym.make(rl_task(task).env_id, max_episode_steps=50)
+    policy = "random" if kind == "random" else copilot_path(task, kind)
+    env = CopilotAssist(base, policy, "residual" if kind == "random" else kind)
+    assert isinstance(env.policy, RandomCopilot) == (kind == "random")
+    check_env(env, skip_render_check=True)
+    again = gym.make(env.spec)  # the spec records the copilot: the wrapper is rebuilt
+    assert isinstance(again, CopilotAssist) and again.kind == env.kind
+    again.close()
+    env.close()
