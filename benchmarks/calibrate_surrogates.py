@@ -45,29 +45,26 @@ from bsc_gym.rl.surrogate import (
     surrogate_population,
 )
 
-VARIANTS: dict[str, dict[str, SurrogateTraits]] = {
-    "quadrotor": {"delay 0.1 s": SurrogateTraits(reaction_delay_s=0.1),
-                  "delay 0.2 s": SurrogateTraits(reaction_delay_s=0.2),
-                  "noise 0.1": SurrogateTraits(motor_noise=0.1),
-                  "noise 0.2": SurrogateTraits(motor_noise=0.2),
-                  "2 axes": SurrogateTraits(max_axes=2),
-                  "laggy 0.5": SurrogateTraits(laggy_p=0.5),
-                  "noisy 0.1": SurrogateTraits(noisy_p=0.1)},
-    "excavator": {"delay 0.2 s": SurrogateTraits(reaction_delay_s=0.2),
-                  "delay 0.4 s": SurrogateTraits(reaction_delay_s=0.4),
-                  "refractory 0.4 s": SurrogateTraits(refractory_s=0.4),
-                  "noise 0.2": SurrogateTraits(motor_noise=0.2),
-                  "1 axis": SurrogateTraits(max_axes=1),
-                  "2 axes": SurrogateTraits(max_axes=2),
-                  "laggy 0.5": SurrogateTraits(laggy_p=0.5),
-                  "laggy 0.8": SurrogateTraits(laggy_p=0.8),
-                  "noisy 0.3": SurrogateTraits(noisy_p=0.3),
-                  "timid 0.7": SurrogateTraits(deflection_scale=0.7),
-                  "pauses 2 s": SurrogateTraits(hesitation_s=2.0),
-                  "timid 0.7, pauses 2 s": SurrogateTraits(deflection_scale=0.7,
-                                                           hesitation_s=2.0)},
+#: The trait variants each task's clone was flown with (what the distributions rest on):
+#: per task, ``{label: SurrogateTraits fields}``.
+_VARIANT_FIELDS: dict[str, dict[str, dict[str, Any]]] = {
+    "quadrotor": {
+        "delay 0.1 s": {"reaction_delay_s": 0.1}, "delay 0.2 s": {"reaction_delay_s": 0.2},
+        "noise 0.1": {"motor_noise": 0.1}, "noise 0.2": {"motor_noise": 0.2},
+        "2 axes": {"max_axes": 2}, "laggy 0.5": {"laggy_p": 0.5},
+        "noisy 0.1": {"noisy_p": 0.1}},
+    "excavator": {
+        "delay 0.2 s": {"reaction_delay_s": 0.2}, "delay 0.4 s": {"reaction_delay_s": 0.4},
+        "refractory 0.4 s": {"refractory_s": 0.4}, "noise 0.2": {"motor_noise": 0.2},
+        "1 axis": {"max_axes": 1}, "2 axes": {"max_axes": 2},
+        "laggy 0.5": {"laggy_p": 0.5}, "laggy 0.8": {"laggy_p": 0.8},
+        "noisy 0.3": {"noisy_p": 0.3}, "timid 0.7": {"deflection_scale": 0.7},
+        "pauses 2 s": {"hesitation_s": 2.0},
+        "timid 0.7, pauses 2 s": {"deflection_scale": 0.7, "hesitation_s": 2.0}},
 }
-
+VARIANTS: dict[str, dict[str, SurrogateTraits]] = {
+    task: {label: SurrogateTraits(**fields) for label, fields in variants.items()}
+    for task, variants in _VARIANT_FIELDS.items()}
 
 def fly(ops: Sequence[Any], label: str) -> None:
     """Quadrotor: 1-lap runs from the calibration seeds."""

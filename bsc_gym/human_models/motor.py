@@ -28,6 +28,7 @@ from typing import Protocol
 import numpy as np
 
 from ..validation import FloatArray, check_int, check_real
+from .base import lognormal
 
 
 class MotorFilter(Protocol):
@@ -323,6 +324,78 @@ class Noisy:
         if self._rng.random() < self.p:
             return self._rng.uniform(-1.0, 1.0, np.shape(u))
         return np.array(u, dtype=np.float64)
+
+
+@dataclass
+class Hesitation:
+    """Hands off the sticks for a while before each new movement.
+
+    The workspace operators pause between the phases of a cycle (``hesitation_s``, a
+    lognormal pause, :class:`~.trench_operator.WorkspaceTraits`); a policy's phases
+    (:mod:`bsc_gym.rl.surrogate`) have no names, so a turn of its intent stands for a
+    new phase:
+    when the intent (at least ``min_norm`` strong) has turned by more than 60 degrees
+    from the direction the movement under way started with, or starts from rest, that
+    is a new movement, and the output is zero for a lognormal pause of
+    mean ``mean_s`` and coefficient of variation ``cv``
+    (:func:`~.base.lognormal`, in whole control steps), then follows
+    the intent again.
+    """
+
+    mean_s: float = 1.0
+    cv: float = 0.5
+    min_norm: float = 0.1
+    _rng: np.random.Generator | None = field(default=None, init=False,
+                                                         repr=False)
+    _dt: float = field(default=0.05, init=False, repr=False)
+    _ref: FloatArray = field(default_factory=lambda: np.zeros(0), init=False,
+                                         repr=False)
+    _pause: int = field(default=0, init=False, repr=False)  # steps left
+
+    def __post_init__(self) -> None:
+        check_real("mean_s", self.mean_s, low=0.0, high=60.0)
+        check_real("cv", self.cv, low=0.0, high=5.0)
+        check_real("min_norm", self.min_norm, low=0.0, low_open=True)
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
+        self._rng, self._dt, self._ref, self._pause = rng, dt, np.zeros(dim), 0
+
+    def __call__(self, u: FloatArray) -> FloatArray:  # noqa: D102
+        assert self._rng is not None, "reset() first"
+        if self._pause > 0:
+            self._pause -= 1
+            return np.zeros_like(u)
+        n, r = float(np.linalg.norm(u)), float(np.linalg.norm(self._ref))
+        if n < self.min_norm:
+            return u
+        if r >= self.min_norm and float(np.dot(u, self._ref)) >= 0.5 * n * r:
+            return u  # the movement under way
+        self._ref = np.array(u, dtype=np.float64)  # a new one: its direction, then a pause
+        self._pause = int(round(lognormal(self._rng, self.mean_s, self.cv) / self._dt))
+        if self._pause > 0:
+            self._pause -= 1
+            return np.zeros_like(u)
+        return u
+
+
+@dataclass
+class Timid:
+    """Pushes the sticks only ``scale`` of the way its intent asks for.
+
+    A novice's deflections are smaller and its machine slower (the workspace novices'
+    ``max_deflection`` and task-space speeds, :data:`~.trench_operator.WORKSPACE_NOVICE`).
+    """
+
+    scale: float = 1.0
+
+    def __post_init__(self) -> None:
+        check_real("scale", self.scale, low=0.0, high=1.0, low_open=True)
+
+    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
+        pass
+
+    def __call__(self, u: FloatArray) -> FloatArray:  # noqa: D102
+        return self.scale * np.asarray(u, dtype=np.float64)
 
 
 class MotorChain:

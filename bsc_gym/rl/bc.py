@@ -4,7 +4,7 @@ The demonstrations are episodes of an operator (a scripted operator's, or a pers
 recorded with ``bsc-gym teleop``): pairs of what the operator saw and what it did. The
 clone is an SB3 PPO ``MlpPolicy`` whose Gaussian mean is fitted by mean squared error
 (the deterministic action), saved as an ordinary SB3 model, so that it loads like a
-trained expert (:func:`~.surrogate.load_policy`) and PPO can fine-tune it
+trained expert (:func:`~.policies.load_policy`) and PPO can fine-tune it
 (``train(..., init=path)``). Its log-std is set low (``log_std``), so a fine-tuning
 PPO starts near the clone.
 
@@ -135,13 +135,17 @@ def episode(make_env: Callable[[], Any], expert: Any, seed: int, cycles: int, *,
     return np.stack(xs), np.stack(ys)
 
 
+def _stacked(parts: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """The episodes' ``(inputs, labels)`` one after the other."""
+    return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+
 def demonstrations(make_env: Callable[[], Any], operators: Sequence[Any],
                    seeds: Sequence[int], cycles: int = 1, *, last_intent: bool = False
                    ) -> tuple[np.ndarray, np.ndarray]:
     """``(inputs, labels)`` of each operator driving once per seed (:func:`episode`)."""
-    parts = [episode(make_env, op, int(s), cycles, last_intent=last_intent)
-             for op in operators for s in seeds]
-    return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+    return _stacked([episode(make_env, op, int(s), cycles, last_intent=last_intent)
+                     for op in operators for s in seeds])
 
 
 def dagger_round(make_env: Callable[[], Any], expert: Any, clone: Any, seeds: Sequence[int],
@@ -154,9 +158,8 @@ def dagger_round(make_env: Callable[[], Any], expert: Any, clone: Any, seeds: Se
     (:func:`episode`).
     """
     rng = np.random.default_rng(seed)
-    parts = [episode(make_env, expert, int(s), cycles, last_intent=last_intent,
-                     clone=clone, beta=beta, rng=rng) for s in seeds]
-    return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+    return _stacked([episode(make_env, expert, int(s), cycles, last_intent=last_intent,
+                             clone=clone, beta=beta, rng=rng) for s in seeds])
 
 
 def _input_env(env: Any, last_intent: bool) -> Any:

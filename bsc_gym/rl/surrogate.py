@@ -7,7 +7,8 @@ protocol: each control step its policy (an RL expert or a behaviour clone, see
 that into what reaches the stick (reaction delay, intermittent corrections, one axis at
 a time, signal-dependent noise, and Reddy, Dragan & Levine 2018's laggy and noisy
 pilots), after two of a person's habits of its own: a pause before each new movement
-(:class:`Hesitation`) and a push only part of the way (:class:`Timid`). The policy sees
+(:class:`~bsc_gym.human_models.motor.Hesitation`) and a push only part of the way
+(:class:`~bsc_gym.human_models.motor.Timid`). The policy sees
 only the observation (never ``plan()`` or the assistance); a policy that takes its last
 intent as well (the excavator's clone, :func:`~.bc.policy_input`) gets it.
 
@@ -41,9 +42,10 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError
-from ..human_models.base import draw_trait, lognormal
-from ..human_models.motor import (
+from ..human_models.base import draw_trait
+from ..human_models.motor import (  # Hesitation, Timid: re-exported (they were here)
     AxisLimit,
+    Hesitation,
     IntermittentCorrection,
     Laggy,
     MotorChain,
@@ -51,82 +53,11 @@ from ..human_models.motor import (
     MotorNoise,
     Noisy,
     ReactionDelay,
+    Timid,
 )
-from ..validation import check_int, check_real
+from ..validation import check_int
 from .bc import policy_input, takes_last_intent
 from .policies import load_policy
-
-
-@dataclasses.dataclass
-class Hesitation:
-    """Hands off the sticks for a while before each new movement.
-
-    The workspace operators pause between the phases of a cycle (``hesitation_s``, a
-    lognormal pause, :class:`~bsc_gym.human_models.trench_operator.WorkspaceTraits`);
-    a policy's phases have no names, so a turn of its intent stands for a new phase:
-    when the intent (at least ``min_norm`` strong) has turned by more than 60 degrees
-    from the direction the movement under way started with, or starts from rest, that
-    is a new movement, and the output is zero for a lognormal pause of
-    mean ``mean_s`` and coefficient of variation ``cv``
-    (:func:`~bsc_gym.human_models.base.lognormal`, in whole control steps), then follows
-    the intent again.
-    """
-
-    mean_s: float = 1.0
-    cv: float = 0.5
-    min_norm: float = 0.1
-    _rng: np.random.Generator | None = dataclasses.field(default=None, init=False,
-                                                         repr=False)
-    _dt: float = dataclasses.field(default=0.05, init=False, repr=False)
-    _ref: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0), init=False,
-                                         repr=False)
-    _pause: int = dataclasses.field(default=0, init=False, repr=False)  # steps left
-
-    def __post_init__(self) -> None:
-        check_real("mean_s", self.mean_s, low=0.0, high=60.0)
-        check_real("cv", self.cv, low=0.0, high=5.0)
-        check_real("min_norm", self.min_norm, low=0.0, low_open=True)
-
-    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
-        self._rng, self._dt, self._ref, self._pause = rng, dt, np.zeros(dim), 0
-
-    def __call__(self, u: np.ndarray) -> np.ndarray:  # noqa: D102
-        assert self._rng is not None, "reset() first"
-        if self._pause > 0:
-            self._pause -= 1
-            return np.zeros_like(u)
-        n, r = float(np.linalg.norm(u)), float(np.linalg.norm(self._ref))
-        if n < self.min_norm:
-            return u
-        if r >= self.min_norm and float(np.dot(u, self._ref)) >= 0.5 * n * r:
-            return u  # the movement under way
-        self._ref = np.array(u, dtype=np.float64)  # a new one: its direction, then a pause
-        self._pause = int(round(lognormal(self._rng, self.mean_s, self.cv) / self._dt))
-        if self._pause > 0:
-            self._pause -= 1
-            return np.zeros_like(u)
-        return u
-
-
-@dataclasses.dataclass
-class Timid:
-    """Pushes the sticks only ``scale`` of the way its intent asks for.
-
-    A novice's deflections are smaller and its machine slower (the workspace novices'
-    ``max_deflection`` and task-space speeds, :data:`~bsc_gym.human_models.
-    trench_operator.WORKSPACE_NOVICE`).
-    """
-
-    scale: float = 1.0
-
-    def __post_init__(self) -> None:
-        check_real("scale", self.scale, low=0.0, high=1.0, low_open=True)
-
-    def reset(self, rng: np.random.Generator, dt: float, dim: int) -> None:  # noqa: D102
-        pass
-
-    def __call__(self, u: np.ndarray) -> np.ndarray:  # noqa: D102
-        return self.scale * np.asarray(u, dtype=np.float64)
 
 
 @dataclasses.dataclass(frozen=True)
