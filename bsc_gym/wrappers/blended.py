@@ -134,21 +134,16 @@ class BlendedSharedControl(gym.Wrapper, gym.utils.RecordConstructorArgs):
         self._q = self._measured(info)
         later = diag.get("deferred")
         if later is None:
-            info["u_h"] = u_h.copy()
-            info["target"] = diag["target"]
-            info["p_star"] = diag["p_star"]
-            info["theta"] = diag["theta"].copy()
-            info["authority"] = diag["authority"]
-            info["u_auto"] = diag["u_auto"].copy()
-            info["subgoals"] = diag["subgoals"].copy()
-            info["visited"] = diag["visited"]
-            info["in_aehr"] = diag["in_aehr"]
-            return obs, reward, terminated, truncated, info
-        info = LazyInfo(info, lambda: _prediction_entries(later()))
-        info["u_h"] = u_h.copy()  # the same entries in the same order, four pending
-        info["target"] = info["p_star"] = info["theta"] = PENDING
+            pred = _prediction_entries(diag)
+        else:  # the same entries in the same order, four pending
+            info = LazyInfo(info, lambda: _prediction_entries(later()))
+            pred = _PENDING_PREDICTION
+        info["u_h"] = u_h.copy()
+        info["target"] = pred["target"]
+        info["p_star"] = pred["p_star"]
+        info["theta"] = pred["theta"]
         info["authority"] = diag["authority"]
-        info["u_auto"] = PENDING
+        info["u_auto"] = pred["u_auto"]
         info["subgoals"] = diag["subgoals"].copy()
         info["visited"] = diag["visited"]
         info["in_aehr"] = diag["in_aehr"]
@@ -159,6 +154,10 @@ class BlendedSharedControl(gym.Wrapper, gym.utils.RecordConstructorArgs):
         if "q" not in info:
             raise ValueError("env: info has no 'q' (the normalized configuration, DESIGN.md)")
         return np.array(info["q"], dtype=np.float64)  # a copy: the caller owns info
+
+
+#: The prediction entries of a manual step's info before they are read (:class:`LazyInfo`).
+_PENDING_PREDICTION = dict.fromkeys(("target", "p_star", "theta", "u_auto"), PENDING)
 
 
 def _prediction_entries(diag: Mapping[str, Any]) -> dict[str, Any]:
