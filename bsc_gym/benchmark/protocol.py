@@ -134,15 +134,14 @@ def make_env(spec: RunSpec) -> gym.Env:
         if spec.condition == "vision":
             return VisionSharedControl(env, scales=scales)
         return GameControllerInterface(env, scales=scales)
-    if spec.condition == RANDOM_COPILOT:
+    if spec.condition in (*COPILOT_CONDITIONS, RANDOM_COPILOT):
         from ..rl.copilot import CopilotAssist
 
-        return CopilotAssist(env, "random", "residual")
-    assert spec.model_path is not None
-    if spec.condition in COPILOT_CONDITIONS:
-        from ..rl.copilot import CopilotAssist
-
+        if spec.condition == RANDOM_COPILOT:
+            return CopilotAssist(env, "random", "residual")
+        assert spec.model_path is not None
         return CopilotAssist(env, spec.model_path, spec.condition.removeprefix("copilot-"))
+    assert spec.model_path is not None
     model = SubgoalModel.load_json(spec.model_path)
     return BlendedSharedControl(env, model, config=spec.controller_config())
 

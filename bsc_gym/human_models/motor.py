@@ -285,11 +285,17 @@ class WrongDirection:
         return out
 
 
+#: Reddy, Dragan & Levine 2018's synthetic pilots: a laggy one repeats its last command
+#: with this probability, a noisy one gives a uniformly random command with this one.
+REDDY_LAGGY_P = 0.8
+REDDY_NOISY_P = 0.3
+
+
 @dataclass
 class Laggy:
     """Repeats its previous output with probability ``p`` (Reddy et al. 2018: 0.8)."""
 
-    p: float = 0.8
+    p: float = REDDY_LAGGY_P
     _rng: np.random.Generator | None = field(default=None, init=False, repr=False)
     _last: FloatArray = field(default_factory=lambda: np.zeros(0), init=False, repr=False)
 
@@ -310,7 +316,7 @@ class Laggy:
 class Noisy:
     """Takes a uniformly random action with probability ``p`` (0.15-0.5 in the literature)."""
 
-    p: float = 0.3
+    p: float = REDDY_NOISY_P
     _rng: np.random.Generator | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from .base import Operator, draw_trait
+from .motor import REDDY_LAGGY_P, REDDY_NOISY_P
 from .operator import NoopOperator, ObservationLayout, OperatorTraits, ScriptedOperator, practised
 from .planner import PlannerTraits
 
@@ -60,8 +61,8 @@ NOVICE = OperatorTraits(
 PRESETS: dict[str, OperatorTraits | None] = {
     "skilled": SKILLED,
     "novice": NOVICE,
-    "laggy": dataclasses.replace(SKILLED, laggy_p=0.8),
-    "noisy": dataclasses.replace(SKILLED, noisy_p=0.3),
+    "laggy": dataclasses.replace(SKILLED, laggy_p=REDDY_LAGGY_P),
+    "noisy": dataclasses.replace(SKILLED, noisy_p=REDDY_NOISY_P),
     "noop": None,
 }
 

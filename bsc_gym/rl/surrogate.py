@@ -44,6 +44,8 @@ import numpy as np
 from ..errors import ConfigError
 from ..human_models.base import draw_trait
 from ..human_models.motor import (  # Hesitation, Timid: re-exported (they were here)
+    REDDY_LAGGY_P,
+    REDDY_NOISY_P,
     AxisLimit,
     Hesitation,
     IntermittentCorrection,
@@ -116,8 +118,8 @@ class SurrogateTraits:
 SURROGATE_PRESETS: dict[str, SurrogateTraits] = {
     "surrogate-expert": SurrogateTraits(),
     "surrogate-novice": SurrogateTraits(max_axes=2, motor_noise=0.2),
-    "surrogate-laggy": SurrogateTraits(laggy_p=0.8),
-    "surrogate-noisy": SurrogateTraits(noisy_p=0.3),
+    "surrogate-laggy": SurrogateTraits(laggy_p=REDDY_LAGGY_P),
+    "surrogate-noisy": SurrogateTraits(noisy_p=REDDY_NOISY_P),
 }
 
 #: Presets a task replaces (the rest are :data:`SURROGATE_PRESETS`'): the excavator's
