@@ -30,10 +30,12 @@ import statistics
 import time
 from typing import Any
 
+import gymnasium as gym
 import mujoco
 import numpy as np
 
 from bsc_gym.envs import arm as arm_world
+from bsc_gym.envs.core import ActionCheck
 from bsc_gym.envs.excavator import ExcavatorConfig, make_trench_load_env, world_mujoco
 from bsc_gym.envs.excavator.scripted import follow_plan
 from bsc_gym.envs.excavator.soil import SoilGrid
@@ -128,6 +130,89 @@ class PhysicsTimer:
 
     def __exit__(self, *exc: Any) -> None:
         self.module.mujoco = mujoco
+
+
+class FloorEnv(gym.Env):  # type: ignore[type-arg]
+    """The least a Gymnasium env over the same physics does per step: the floor.
+
+    A replay of an env's own run at the MuJoCo level: the physics state after its seeded
+    reset, then per step the ``ctrl`` its world wrote, one ``mj_step`` of its substeps
+    (through ``module``, so :class:`PhysicsTimer` times it), a float32 observation of
+    ``qpos`` and ``qvel`` and an empty ``info``; the action is validated
+    (:class:`~bsc_gym.envs.core.ActionCheck`), as every env here must. Model parameters a
+    world changes on the fly (the excavator's soil friction and payload) stay as they
+    were, so its trajectory is not the env's; its ratio is against its own ``mj_step``.
+
+    Args:
+        env: a task env (its model and data are used, then restored by its own reset).
+        actions: the actions of the run to replay.
+        module: the module whose ``mujoco.mj_step`` the world calls.
+    """
+
+    def __init__(self, env: Any, actions: np.ndarray, module: Any) -> None:
+        world = env.world
+        self.model, self.data, self.frame_skip = world.model, world.data, world.frame_skip
+        self.module = module
+        self.action_space, self.observation_space = env.action_space, env.observation_space
+        self._check = ActionCheck(env.action_space)
+        m, d = self.model, self.data
+        env.reset(seed=0)
+        self._spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        self._start = np.empty(mujoco.mj_stateSize(m, self._spec))
+        mujoco.mj_getState(m, d, self._start, self._spec)
+        ctrl = []
+        for a in actions:
+            env.step(a)
+            ctrl.append(d.ctrl.copy())
+        self._ctrl = np.array(ctrl)
+        self._k = 0
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Back to the env's state after its seeded reset."""
+        mujoco.mj_setState(self.model, self.data, self._start, self._spec)
+        mujoco.mj_forward(self.model, self.data)
+        self._k = 0
+        return np.zeros(self.observation_space.shape, np.float32), {}
+
+    def step(self, action: Any):
+        """Validate, write the run's ``ctrl``, step the physics, observe."""
+        self._check(action)
+        d = self.data
+        d.ctrl[:] = self._ctrl[self._k]
+        self._k += 1
+        self.module.mujoco.mj_step(self.model, d, nstep=self.frame_skip)
+        return (np.array(d.qpos.tolist() + d.qvel.tolist(), dtype=np.float32), 0.0, False,
+                False, {})
+
+
+def breakdown(env: Any, actions: np.ndarray, module: Any, floor: FloorEnv) -> tuple[float,
+                                                                                   float]:
+    """``(world.apply / its mj_step, floor step / its mj_step)``: one replay of each.
+
+    ``world.apply`` (the machine's models and sensors on top of the physics, without the
+    task's observation, reward, events and info) is timed in a replay of its own, so the
+    clock calls around it do not weigh on the env.step figure.
+    """
+    world = env.world
+    original = world.apply
+    spent = [0.0]
+
+    def timed_apply(command: Any) -> Any:
+        t0 = CLOCK()
+        try:
+            return original(command)
+        finally:
+            spent[0] += CLOCK() - t0
+
+    world.apply = timed_apply
+    try:
+        with PhysicsTimer(module) as physics:
+            replay(env, actions)
+    finally:
+        del world.apply  # the class's method again
+    with PhysicsTimer(module) as floor_physics:
+        floor_s = replay(floor, actions)
+    return spent[0] / physics.seconds, floor_s / floor_physics.seconds
 
 
 class _PatchedMujoco:
@@ -225,12 +310,16 @@ def excavators(cycles: int, repeats: int) -> np.ndarray:
     env, env_v1, hopper = make_trench_load_env(), make_trench_load_env_v1(), hopper_env()
     hopper_actions = np.random.default_rng(0).uniform(-1, 1, (1500, 3))
     blocks: dict[str, list[tuple[float, float]]] = {"v0": [], "v1": [], "hopper": []}
+    floors = FloorEnv(env, actions, world_mujoco), FloorEnv(env_v1, actions_v1, world_v1)
+    parts: dict[str, list[tuple[float, float]]] = {"v0": [], "v1": []}
     for _ in range(repeats):
         with PhysicsTimer() as physics:
             blocks["v0"].append((replay(env, actions), physics.seconds))
         with PhysicsTimer(world_v1) as physics:
             blocks["v1"].append((replay(env_v1, actions_v1), physics.seconds))
         blocks["hopper"].append(hopper_block(hopper, hopper_actions))
+        parts["v0"].append(breakdown(env, actions, world_mujoco, floors[0]))
+        parts["v1"].append(breakdown(env_v1, actions_v1, world_v1, floors[1]))
 
     def med(name: str, steps: int) -> tuple[float, float, float]:
         """Median step [s], median physics per step [s], median ratio."""
@@ -259,6 +348,8 @@ def excavators(cycles: int, repeats: int) -> np.ndarray:
           f"{step1 * 1e6:.0f} us -> real-time factor {env_v1.dt / step1:.0f}x (aim >= 200x); "
           f"{ratio1:.2f}x its raw physics (Hopper-v5 {ratioh:.2f}x); {step1 / step0:.2f}x "
           f"v0's step cost")
+    print(f"v0 {breakdown_text(parts['v0']).strip()}")
+    print(f"v1 {breakdown_text(parts['v1']).strip()}")
     return actions
 
 
@@ -291,19 +382,22 @@ def abb(repeats: int) -> None:
 def timed_replay(label: str, env: Any, actions: np.ndarray, module: Any, repeats: int) -> None:
     """Print ``env.step`` against its raw physics over ``actions``, next to Hopper-v5.
 
-    Interleaved blocks: a replay of ``actions``, then a block of Hopper-v5 timed the same
-    way (:mod:`hopper_reference`), ``max(repeats, 3)`` rounds; medians.
+    Interleaved blocks: a replay of ``actions``, the :func:`breakdown` replays (the
+    world alone, the :class:`FloorEnv`), then a block of Hopper-v5 timed the same way
+    (:mod:`hopper_reference`), ``max(repeats, 3)`` rounds; medians.
     """
     from hopper_reference import Hopper
 
     hopper = Hopper()
-    ratios, per_step, physics_step = [], [], []
+    floor = FloorEnv(env, actions, module)
+    ratios, per_step, physics_step, parts = [], [], [], []
     for _ in range(max(repeats, 3)):
         with PhysicsTimer(module) as physics:
             total = replay(env, actions)
         ratios.append(total / physics.seconds)
         per_step.append(total / len(actions))
         physics_step.append(physics.seconds / len(actions))
+        parts.append(breakdown(env, actions, module, floor))
         hopper.block()
     mid = int(np.argsort(ratios)[(len(ratios) - 1) // 2])  # the round with the median ratio
     step_s = per_step[mid]
@@ -312,6 +406,17 @@ def timed_replay(label: str, env: Any, actions: np.ndarray, module: Any, repeats
           f"-> {1 / step_s:.0f} steps/s, real-time factor {env.dt / step_s:.0f}x; raw physics "
           f"{physics_step[mid] * 1e6:.0f} us -> env.step is {ratios[mid]:.2f}x its "
           f"raw physics (aim <= 1.3x; {hopper.text()})")
+    print(breakdown_text(parts))
+
+
+def breakdown_text(parts: list[tuple[float, float]]) -> str:
+    """The medians of :func:`breakdown`'s ratios, as a line under an env's figure."""
+    world = statistics.median(w for w, _ in parts)
+    floor = statistics.median(f for _, f in parts)
+    return (f"  breakdown: world.apply alone (the machine's models and sensors, no task) "
+            f"{world:.2f}x its physics; floor (a minimal Gymnasium env over the same physics: "
+            f"validate the action, write ctrl, mj_step, float32 qpos+qvel, empty info) "
+            f"{floor:.2f}x its own physics; medians of {len(parts)}")
 
 
 def ur5(repeats: int) -> None:
