@@ -25,6 +25,7 @@ soil model cuts, pours and relaxes as in real use. Reported:
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import statistics
 import time
@@ -107,29 +108,72 @@ def replay(env: Any, actions: np.ndarray) -> float:
 class PhysicsTimer:
     """Accumulates the CPU time (:data:`CLOCK`) of the ``mujoco.mj_step`` calls a module makes.
 
-    The clock's own cost (~0.6 us a call) splits between the physics and the rest, so
-    the ratio it gives errs high by about 1 us over a step's physics.
+    The timing has a cost of its own: per call, part of it falls inside the timed span
+    (counted as physics) and the rest around it (counted in the step that made the
+    call). :meth:`physics` and :meth:`step` take both off, as :func:`timer_cost`
+    measures them in the same run, so the ratios are those of the untimed code.
     """
 
     def __init__(self, module: Any = world_mujoco) -> None:
         self.seconds = 0.0
+        self.calls = 0
         self.module = module
 
-    def __enter__(self) -> PhysicsTimer:
-        original = mujoco.mj_step
+    def timed(self, fn: Any) -> Any:
+        """``fn`` with its calls' CPU time added to :attr:`seconds`."""
 
         def timed(*args: Any, **kwargs: Any) -> Any:
             t0 = CLOCK()
             try:
-                return original(*args, **kwargs)
+                return fn(*args, **kwargs)
             finally:
                 self.seconds += CLOCK() - t0
+                self.calls += 1
 
-        self.module.mujoco = _PatchedMujoco(timed)
+        return timed
+
+    def __enter__(self) -> PhysicsTimer:
+        self.module.mujoco = _PatchedMujoco(self.timed(mujoco.mj_step))
         return self
 
     def __exit__(self, *exc: Any) -> None:
         self.module.mujoco = mujoco
+
+    def physics(self) -> float:
+        """The physics' CPU seconds, without the timing's share inside the spans."""
+        return self.seconds - self.calls * timer_cost()[0]
+
+    def step(self, total: float) -> float:
+        """``total`` (CPU seconds of steps that made the calls) without the timing's cost."""
+        return total - self.calls * timer_cost()[1]
+
+
+@functools.cache
+def timer_cost(calls: int = 100_000, repeats: int = 5) -> tuple[float, float]:
+    """CPU seconds per call that :meth:`PhysicsTimer.timed` adds: ``(inside, total)``.
+
+    ``inside``: the part within the timed span; ``total``: all of it (the call through
+    the wrapper less the bare call). Measured on a function that does nothing, the
+    median of ``repeats`` runs of ``calls`` calls; once per process.
+    """
+
+    def nothing(*args: Any, **kwargs: Any) -> None:
+        return None
+
+    inside, total = [], []
+    for _ in range(repeats):
+        probe = PhysicsTimer(None)
+        timed = probe.timed(nothing)
+        t0 = CLOCK()
+        for _ in range(calls):
+            timed(0, 0, nstep=1)
+        t1 = CLOCK()
+        for _ in range(calls):
+            nothing(0, 0, nstep=1)
+        t2 = CLOCK()
+        inside.append(probe.seconds / calls)
+        total.append(((t1 - t0) - (t2 - t1)) / calls)
+    return statistics.median(inside), statistics.median(total)
 
 
 class FloorEnv(gym.Env):  # type: ignore[type-arg]
@@ -194,17 +238,8 @@ def breakdown(env: Any, actions: np.ndarray, module: Any, floor: FloorEnv) -> tu
     clock calls around it do not weigh on the env.step figure.
     """
     world = env.world
-    original = world.apply
-    spent = [0.0]
-
-    def timed_apply(command: Any) -> Any:
-        t0 = CLOCK()
-        try:
-            return original(command)
-        finally:
-            spent[0] += CLOCK() - t0
-
-    world.apply = timed_apply
+    steps = PhysicsTimer(None)  # times world.apply (its own cost comes off too)
+    world.apply = steps.timed(world.apply)
     try:
         with PhysicsTimer(module) as physics:
             replay(env, actions)
@@ -212,7 +247,9 @@ def breakdown(env: Any, actions: np.ndarray, module: Any, floor: FloorEnv) -> tu
         del world.apply  # the class's method again
     with PhysicsTimer(module) as floor_physics:
         floor_s = replay(floor, actions)
-    return spent[0] / physics.seconds, floor_s / floor_physics.seconds
+    apply_s = physics.step(steps.seconds - steps.calls * timer_cost()[0])
+    return (apply_s / physics.physics(),
+            floor_physics.step(floor_s) / floor_physics.physics())
 
 
 class _PatchedMujoco:
@@ -284,7 +321,8 @@ def hopper_block(env: Any, actions: np.ndarray) -> tuple[float, float]:
             total += CLOCK() - t0
             if term or trunc:
                 env.reset(seed=0)
-    return total, physics.seconds
+    # the step spans hold a clock call each, as the physics spans do (timer_cost's inside)
+    return physics.step(total - len(actions) * timer_cost()[0]), physics.physics()
 
 
 def hopper_env() -> Any:
@@ -314,9 +352,11 @@ def excavators(cycles: int, repeats: int) -> np.ndarray:
     parts: dict[str, list[tuple[float, float]]] = {"v0": [], "v1": []}
     for _ in range(repeats):
         with PhysicsTimer() as physics:
-            blocks["v0"].append((replay(env, actions), physics.seconds))
+            total = replay(env, actions)
+        blocks["v0"].append((physics.step(total), physics.physics()))
         with PhysicsTimer(world_v1) as physics:
-            blocks["v1"].append((replay(env_v1, actions_v1), physics.seconds))
+            total = replay(env_v1, actions_v1)
+        blocks["v1"].append((physics.step(total), physics.physics()))
         blocks["hopper"].append(hopper_block(hopper, hopper_actions))
         parts["v0"].append(breakdown(env, actions, world_mujoco, floors[0]))
         parts["v1"].append(breakdown(env_v1, actions_v1, world_v1, floors[1]))
@@ -393,10 +433,10 @@ def timed_replay(label: str, env: Any, actions: np.ndarray, module: Any, repeats
     ratios, per_step, physics_step, parts = [], [], [], []
     for _ in range(max(repeats, 3)):
         with PhysicsTimer(module) as physics:
-            total = replay(env, actions)
-        ratios.append(total / physics.seconds)
+            total = physics.step(replay(env, actions))
+        ratios.append(total / physics.physics())
         per_step.append(total / len(actions))
-        physics_step.append(physics.seconds / len(actions))
+        physics_step.append(physics.physics() / len(actions))
         parts.append(breakdown(env, actions, module, floor))
         hopper.block()
     mid = int(np.argsort(ratios)[(len(ratios) - 1) // 2])  # the round with the median ratio
