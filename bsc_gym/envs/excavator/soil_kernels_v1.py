@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _move(h, f, i0, j0, i1, j1, e, swell, floor):  # pragma: no cover
     """Move ``e`` of height from cell 0 down to cell 1: loose soil first, then firm.
 
