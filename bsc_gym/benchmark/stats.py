@@ -90,16 +90,41 @@ def rank_biserial(a: ArrayLike, b: ArrayLike) -> float:
     return float((plus - minus) / (plus + minus))
 
 
+#: The largest number of pairs :func:`n_for_power` considers (beyond it: ``inf``).
+MAX_PAIRS = 100_000
+
+
+def paired_t_power(dz: float, n: ArrayLike, alpha: float = 0.05) -> np.ndarray:
+    """Power of a two-sided paired t-test on ``n`` pairs at effect ``dz`` (elementwise).
+
+    ``P(T > t_crit) + P(T < -t_crit)`` for ``T`` noncentral t with ``n - 1`` degrees of
+    freedom and noncentrality ``|dz| sqrt(n)``, ``t_crit`` the ``1 - alpha / 2``
+    quantile of the central t. NaN where the noncentral t underflows (far out).
+    """
+    n = np.asarray(n, dtype=np.float64)
+    crit = stats.t.ppf(1 - alpha / 2, n - 1)
+    nc = abs(dz) * np.sqrt(n)
+    return stats.nct.sf(crit, n - 1, nc) + stats.nct.cdf(-crit, n - 1, nc)
+
+
 def n_for_power(dz: float, alpha: float = 0.05, power: float = 0.8) -> float:
-    """Smallest number of pairs for a two-sided paired t-test to reach ``power`` at ``dz``."""
+    """Smallest number of pairs for a two-sided paired t-test to reach ``power`` at ``dz``.
+
+    The first ``n >= 2`` whose :func:`paired_t_power` reaches ``power`` (no assumption
+    that power grows with ``n``): scanned in blocks of ``n`` (64, then 4x larger each),
+    one scipy call per block instead of one per ``n``; the same values and the same
+    answer as taking one ``n`` at a time (tested), at a small fraction of the cost for
+    small effects (``dz`` 0.05: 3,142 pairs). ``inf`` beyond :data:`MAX_PAIRS`.
+    """
     if dz == 0 or not math.isfinite(dz):
         return math.inf if dz == 0 else 2.0
-    for n in range(2, 100_000):
-        crit = stats.t.ppf(1 - alpha / 2, n - 1)
-        nc = abs(dz) * math.sqrt(n)
-        achieved = stats.nct.sf(crit, n - 1, nc) + stats.nct.cdf(-crit, n - 1, nc)
-        if achieved >= power:
-            return float(n)
+    start, size = 2, 64
+    while start < MAX_PAIRS:
+        n = np.arange(start, min(start + size, MAX_PAIRS))
+        hit = np.flatnonzero(paired_t_power(dz, n, alpha) >= power)
+        if hit.size:
+            return float(n[hit[0]])
+        start, size = start + size, 4 * size
     return math.inf
 
 
@@ -111,11 +136,9 @@ def detectable_dz(n: int, alpha: float = 0.05, power: float = 0.8) -> float:
     """
     if n < 2:
         return math.inf
-    crit = stats.t.ppf(1 - alpha / 2, n - 1)
 
     def achieved(dz: float) -> float:
-        nc = dz * math.sqrt(n)
-        value = float(stats.nct.sf(crit, n - 1, nc) + stats.nct.cdf(-crit, n - 1, nc))
+        value = float(paired_t_power(dz, n, alpha))
         return 1.0 if math.isnan(value) else value  # the noncentral t underflows far out
 
     lo, hi = 0.0, 1.0

@@ -4,7 +4,14 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from bsc_gym.benchmark.stats import cohens_dz, mean_ci, n_for_power, paired, rank_biserial
+from bsc_gym.benchmark.stats import (
+    cohens_dz,
+    mean_ci,
+    n_for_power,
+    paired,
+    paired_t_power,
+    rank_biserial,
+)
 
 A = np.array([63.0, 55.0, 71.0, 48.0, 66.0, 59.0, 80.0, 52.0])
 B = np.array([33.0, 30.0, 41.0, 29.0, 35.0, 31.0, 36.0, 28.0])
@@ -38,6 +45,33 @@ def test_power_against_the_noncentral_t():
     assert stats.nct.sf(crit, n - 2, 0.8 * math.sqrt(n - 1)) < 0.8
     assert n_for_power(0.0) == math.inf
     assert 10 <= n_for_power(1.0) <= 12  # textbook: 10 pairs (two-sided, 80 %) ~ 10-11
+
+
+def _power_one_n(dz: float, n: int, alpha: float = 0.05) -> float:
+    """The paired t-test's power at one ``n``, scalar scipy calls (the scan's reference)."""
+    crit = stats.t.ppf(1 - alpha / 2, n - 1)
+    nc = abs(dz) * math.sqrt(n)
+    return stats.nct.sf(crit, n - 1, nc) + stats.nct.cdf(-crit, n - 1, nc)
+
+
+def _n_one_at_a_time(dz: float, power: float = 0.8) -> float:
+    for n in range(2, 100_000):
+        if _power_one_n(dz, n) >= power:
+            return float(n)
+    return math.inf
+
+
+@pytest.mark.parametrize("dz", [0.05, 0.13, -0.4, 0.8, 1.9, 6.0, 30.0])
+def test_block_scan_finds_the_n_of_the_one_at_a_time_scan(dz):
+    # issue #18: one scipy call per block of n; the same first n as one n at a time
+    assert n_for_power(dz) == _n_one_at_a_time(dz)
+
+
+def test_power_of_a_block_is_the_power_of_each_n():
+    ns = np.arange(2, 300)
+    for dz in (0.07, 0.9, 3.0):
+        want = np.array([_power_one_n(dz, n) for n in ns.tolist()])
+        assert np.array_equal(paired_t_power(dz, ns), want, equal_nan=True)
 
 
 def test_mean_ci_is_the_t_interval():
