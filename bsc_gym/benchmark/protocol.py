@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import pathlib
 from dataclasses import dataclass
 from typing import Any
 
@@ -23,6 +24,8 @@ from ..human_models.spec import OperatorSpec
 from ..registration import bundle_for_env
 from ..shared_control import BSCConfig, SubgoalModel
 from ..wrappers import BlendedSharedControl
+from .atomic import atomic_path
+from .store import set_aside
 
 #: Assistance conditions: how the operator's input reaches the env (``isna`` and
 #: ``gamepad``: the manipulator interfaces of §7.2, for the UR5 tasks).
@@ -146,15 +149,43 @@ def make_env(spec: RunSpec) -> gym.Env:
     return BlendedSharedControl(env, model, config=spec.controller_config())
 
 
-def joint_trace(spec: RunSpec) -> tuple[np.ndarray, np.ndarray]:
-    """Time [s] and normalized joint states of one run of ``spec`` (figures; not stored)."""
+def joint_trace(spec: RunSpec, folder: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Time [s] and normalized joint states of one run of ``spec`` (for figures).
+
+    ``folder``: where the traces are kept, ``<run_id>.npz`` (written atomically), so a
+    resumed experiment redoes nothing; a file that does not verify (unreadable, another
+    run's id, mismatched or non-finite arrays) is moved aside as ``.corrupt`` with a
+    warning and the trace recomputed.
+    """
+    path = None if folder is None else pathlib.Path(folder) / f"{spec.run_id}.npz"
+    if path is not None and path.exists():
+        try:
+            return _read_trace(path, spec.run_id)
+        except (OSError, ValueError, KeyError) as exc:
+            set_aside(path, f"{type(exc).__name__}: {exc}", "the trace is recomputed")
     env = make_env(spec)
     try:
         operator = spec.operator.build(float(env.unwrapped.dt))  # type: ignore[attr-defined]
         run = run_operator(env, operator, cycles=spec.cycles, seed=spec.seed)
     finally:
         env.close()
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+            np.savez(fh, t=run.t, q=run.q, run_id=np.array(spec.run_id))
     return run.t, run.q
+
+
+def _read_trace(path: pathlib.Path, run_id: str) -> tuple[np.ndarray, np.ndarray]:
+    """A stored joint trace, verified (raises ``ValueError`` when it is not this run's)."""
+    with np.load(path, allow_pickle=False) as data:
+        stored, t, q = str(data["run_id"]), data["t"], data["q"]
+    if stored != run_id:
+        raise ValueError(f"holds run {stored!r}, expected {run_id!r}")
+    if t.ndim != 1 or q.ndim != 2 or q.shape[0] != t.shape[0] or \
+            not (np.isfinite(t).all() and np.isfinite(q).all()):
+        raise ValueError(f"expected finite t (n,) and q (n, m), got {t.shape} and {q.shape}")
+    return t, q
 
 
 def execute(spec: RunSpec) -> pd.DataFrame:

@@ -88,18 +88,7 @@ class ResultStore:
 
     def _move_aside(self, path: pathlib.Path, reason: str) -> None:
         self._verified.pop(path.stem, None)
-        target = path.with_name(path.name + ".corrupt")
-        n = 1
-        while target.exists():
-            target = path.with_name(f"{path.name}.{n}.corrupt")
-            n += 1
-        try:
-            os.replace(path, target)
-        except FileNotFoundError:  # another process moved it first
-            return
-        one_line = " ".join(reason.split())
-        _warn(f"bsc_gym store: {path} failed verification ({one_line}); moved to "
-              f"{target.name}, the run will be recomputed by the next run_all")
+        set_aside(path, reason, "the run will be recomputed by the next run_all")
 
     def done(self) -> set[str]:
         """Ids of the finished runs: files that verify (the others are moved aside)."""
@@ -183,6 +172,28 @@ class ResultStore:
         if not frames:
             return pd.DataFrame()
         return pd.concat(frames, ignore_index=True)
+
+
+def set_aside(path: pathlib.Path, reason: str, then: str) -> pathlib.Path | None:
+    """Move a stored file that failed verification aside; one warning line says so.
+
+    The file becomes ``<name>.corrupt`` (``<name>.1.corrupt``, ... when taken), kept for
+    inspection. ``then``: what happens next, for the warning. Returns the new path, or
+    ``None`` if another process moved the file first.
+    """
+    target = path.with_name(path.name + ".corrupt")
+    n = 1
+    while target.exists():
+        target = path.with_name(f"{path.name}.{n}.corrupt")
+        n += 1
+    try:
+        os.replace(path, target)
+    except FileNotFoundError:  # another process moved it first
+        return None
+    one_line = " ".join(reason.split())
+    _warn(f"bsc_gym store: {path} failed verification ({one_line}); moved to "
+          f"{target.name}, {then}")
+    return target
 
 
 def _warn(message: str) -> None:

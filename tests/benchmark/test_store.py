@@ -6,6 +6,7 @@ import os
 import pathlib
 import shutil
 
+import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
@@ -278,3 +279,33 @@ def test_the_corrupt_file_message_reaches_stderr_without_logging_configured(tmp_
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1, res.stderr
     assert "abc.parquet" in lines[0] and "recomputed" in lines[0]
+
+
+def test_joint_traces_are_kept_verified_and_recomputed_when_corrupt(tmp_path, monkeypatch,
+                                                                    caplog):
+    from bsc_gym.benchmark import protocol
+
+    spec = manual(5)
+    t, q = protocol.joint_trace(spec, str(tmp_path))
+    path = tmp_path / f"{spec.run_id}.npz"
+    assert path.is_file() and q.shape == (t.size, 4)
+
+    def no_runs(*args, **kwargs):
+        raise AssertionError("a stored trace must not be run again")
+
+    monkeypatch.setattr(protocol, "make_env", no_runs)
+    t2, q2 = protocol.joint_trace(spec, str(tmp_path))  # resumed: read, not run
+    assert np.array_equal(t, t2) and np.array_equal(q, q2)
+    other = manual(6)
+    path.rename(tmp_path / f"{other.run_id}.npz")  # another run's trace under its name
+    monkeypatch.undo()
+    with caplog.at_level(logging.WARNING, logger="bsc_gym"):
+        t3, q3 = protocol.joint_trace(other, str(tmp_path))
+    assert "failed verification (ValueError: holds run" in caplog.text
+    assert (tmp_path / f"{other.run_id}.npz.corrupt").is_file()
+    fresh_t, fresh_q = protocol.joint_trace(other)  # no folder: computed, not stored
+    assert np.array_equal(t3, fresh_t) and np.array_equal(q3, fresh_q)
+    (tmp_path / f"{other.run_id}.npz").write_bytes(b"truncated")
+    t4, _ = protocol.joint_trace(other, str(tmp_path))
+    assert (tmp_path / f"{other.run_id}.npz.1.corrupt").read_bytes() == b"truncated"
+    assert np.array_equal(t4, fresh_t)

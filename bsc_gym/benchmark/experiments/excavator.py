@@ -403,12 +403,13 @@ def joint_state_traces(opts: Options, model_path: pathlib.Path) -> dict[str, Fut
               opts.seed_base + 950),
              ("novice 0 with BSC", "bsc", population(opts, 0), opts.seed_base + 300)]
     out: dict[str, Future] = {}
+    folder = str(opts.out / "traces")  # kept: a resumed run redoes none of them
     for label, cond, op, seed in cases:
         spec = _spec(opts, experiment="traces", condition=cond, operator=op, seed=seed,
                        cycles=opts.n_cycles,
                        model_path=str(model_path) if cond != "manual" else None)
-        out[label] = opts.pool.call(joint_trace, spec) if opts.pool is not None else \
-            completed(joint_trace(spec))
+        out[label] = opts.pool.call(joint_trace, spec, folder) if opts.pool is not None \
+            else completed(joint_trace(spec, folder))
     return out
 
 
