@@ -15,9 +15,10 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from ...validation import FloatArray, check_real, clip
+from ...validation import FloatArray, check_real
 from ..core import KINEMATICS, SCENE, Plan, State, Step, World, option_count
 from .reward import HandlingReward, check_reward
+from .task import arm_observation, clipped_float32
 
 OBS_DIM = 27
 OBS_BOUND = 3.0
@@ -105,6 +106,7 @@ class HandlingTask:
         """The world's normalization, kinematics and cell layout."""
         self.world = world
         self.dofs = world.dofs
+        self._affine = self.dofs.affine()
         self._reset_totals(0.0)
 
     def check_options(self, options: Mapping[str, Any]) -> dict[str, Any]:
@@ -194,11 +196,12 @@ class HandlingTask:
     def observe(self, state: State) -> FloatArray:
         """Joints, force, pad pose, grip, block position and heading (27 values, clipped)."""
         s = state.sensors
-        obs = np.concatenate([self.dofs.normalize(state.q), self.dofs.normalize_rate(state.qd),
-                              s["force"] / 20.0, s["tip"], s["R"][:, 2],
-                              [1.0 if s["gripping"] else 0.0], s["block_pos"],
-                              [math.sin(s["block_yaw"]), math.cos(s["block_yaw"])]])
-        return clip(obs, -OBS_BOUND, OBS_BOUND).astype(np.float32)  # np.clip's values
+        raw = arm_observation(state, self._affine)  # the surface task's first 21 values
+        raw.append(1.0 if s["gripping"] else 0.0)
+        raw += s["block_pos"].tolist()
+        yaw = s["block_yaw"]
+        raw += (math.sin(yaw), math.cos(yaw))
+        return clipped_float32(raw, OBS_BOUND)
 
     def metrics(self) -> dict[str, Any]:
         """Placed, completion time, grasps, key error at the end."""

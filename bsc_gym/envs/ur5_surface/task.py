@@ -62,6 +62,35 @@ class SurfaceTaskConfig:
         check_real("reach_m", self.reach_m, low=0.0, low_open=True)
 
 
+def arm_observation(state: State, affine: tuple[list[float], list[float], list[float]]
+                    ) -> list[float]:
+    """What both UR5 tasks observe first: ``q, qd`` normalized, force / 20 N, tip, tool axis.
+
+    Float-scalar code (``affine``: :meth:`~bsc_gym.envs.core.DofSet.affine`): per
+    element the values of ``normalize`` / ``normalize_rate``, then the force divided by
+    20 N as numpy does it (in the force's own dtype), the tip position and the third
+    column of ``R``, concatenated, for :func:`clipped_float32`.
+    """
+    s = state.sensors
+    mid, half, rate = affine
+    R = s["R"]
+    raw = [(a - m) / h for a, m, h in zip(state.q.tolist(), mid, half, strict=True)]
+    raw += [v / r for v, r in zip(state.qd.tolist(), rate, strict=True)]
+    raw += (s["force"] / 20.0).tolist()
+    raw += s["tip"].tolist()
+    raw += (R.item(0, 2), R.item(1, 2), R.item(2, 2))
+    return raw
+
+
+def clipped_float32(raw: list[float], bound: float) -> FloatArray:
+    """``np.clip(raw, -bound, bound).astype(np.float32)``'s values, on floats.
+
+    Clip-then-cast equals cast-then-clip when ``bound`` is a float32 (3.0 is).
+    """
+    return np.array([-bound if v < -bound else (bound if v > bound else v) for v in raw],
+                    dtype=np.float32)
+
+
 def distance_to_polyline(p: FloatArray, corners: FloatArray) -> tuple[float, float]:
     """``(distance, arc position)`` of the 2-D point ``p`` from/along the polyline."""
     return Polyline(corners).distance(p)
@@ -231,19 +260,7 @@ class SurfaceTask:
 
     def observe(self, state: State) -> FloatArray:
         """``q, qd`` normalized, force / 20 N, tip position, tool axis (21 values, clipped)."""
-        s = state.sensors
-        mid, half, rate = self._affine
-        R = s["R"]
-        # float-scalar code: per element the values of normalize / normalize_rate,
-        # concatenated, np.clip'ed to +-3 and cast (clip-then-cast equals cast-then-clip:
-        # +-3 is a float32); force / 20 stays numpy's (in the force's own dtype)
-        raw = [(a - m) / h for a, m, h in zip(state.q.tolist(), mid, half, strict=True)]
-        raw += [v / r for v, r in zip(state.qd.tolist(), rate, strict=True)]
-        raw += (s["force"] / 20.0).tolist()
-        raw += s["tip"].tolist()
-        raw += (R.item(0, 2), R.item(1, 2), R.item(2, 2))
-        return np.array([-OBS_BOUND if v < -OBS_BOUND else (OBS_BOUND if v > OBS_BOUND else v)
-                         for v in raw], dtype=np.float32)
+        return clipped_float32(arm_observation(state, self._affine), OBS_BOUND)
 
     def update(self, state: State, clipped: int) -> Step:
         """Advance events and metrics over one control period."""
