@@ -9,7 +9,10 @@ hashes *content*, never spellings:
 - the demonstration the model came from, when the model's ``meta`` records it (see
   :func:`demonstration_meta`);
 - the env id, its registry version, episode limit and registry kwargs;
-- the package version;
+- the package version and the package's code: the sha256 of every file of the
+  installed ``bsc_gym`` (its modules, scenes and shipped policies; see
+  :func:`code_digest`), so an edited human model, task or controller in an editable
+  install gives new run ids instead of reusing runs its old code made;
 - every other field of the spec as written.
 
 File hashes are cached per process by (resolved path, mtime, size, inode, ctime), so
@@ -30,6 +33,7 @@ RUN_ID_LENGTH = 20
 
 _cache: dict[tuple[str, int, int, int, int], tuple[str, dict[str, Any]]] = {}
 _lock = threading.Lock()
+_code: list[str] = []  # the package's code digest, computed once per process
 
 
 def _stat_key(path: str | os.PathLike[str], what: str
@@ -139,6 +143,34 @@ def env_identity(env_id: str) -> dict[str, Any]:
             "kwargs": json.loads(json.dumps(spec.kwargs, sort_keys=True, default=str))}
 
 
+def code_digest(root: str | os.PathLike[str] | None = None) -> str:
+    """sha256 (hex) over the files of the installed ``bsc_gym`` package (or ``root``).
+
+    Every file under the folder but byte-code caches, in sorted order of their relative
+    paths, each as its path, its size and its bytes: the code and assets a run's rows
+    depend on. A changed, added or removed file changes the digest; the same sources
+    give the same digest on any machine. The package's digest is computed once per
+    process.
+    """
+    if root is None:
+        with _lock:
+            if _code:
+                return _code[0]
+        digest = code_digest(pathlib.Path(__file__).resolve().parents[1])
+        with _lock:
+            if not _code:
+                _code.append(digest)
+            return _code[0]
+    top = pathlib.Path(root)
+    h = hashlib.sha256()
+    for path in sorted(p for p in top.rglob("*") if p.is_file()
+                       and "__pycache__" not in p.parts and p.suffix not in (".pyc", ".pyo")):
+        data = path.read_bytes()
+        h.update(f"{path.relative_to(top).as_posix()}\0{len(data)}\0".encode())
+        h.update(data)
+    return h.hexdigest()
+
+
 def run_identity(spec: Any) -> dict[str, Any]:
     """The content a run's rows depend on (a JSON-serialisable dict).
 
@@ -154,7 +186,8 @@ def run_identity(spec: Any) -> dict[str, Any]:
     path = fields.pop("model_path")
     fields["model"] = None if path is None else model_identity(path)
     return {"spec": json.loads(json.dumps(fields, sort_keys=True, default=str)),
-            "env": env_identity(spec.env_id), "package_version": __version__}
+            "env": env_identity(spec.env_id), "package_version": __version__,
+            "code_sha256": code_digest()}
 
 
 def identity_json(identity: dict[str, Any]) -> str:
@@ -173,6 +206,7 @@ def run_id(spec: Any) -> str:
 
 
 def clear_cache() -> None:
-    """Forget every cached file hash (tests; files are re-read when they change anyway)."""
+    """Forget every cached file hash and the code digest (tests)."""
     with _lock:
         _cache.clear()
+        _code.clear()

@@ -309,3 +309,23 @@ def test_joint_traces_are_kept_verified_and_recomputed_when_corrupt(tmp_path, mo
     t4, _ = protocol.joint_trace(other, str(tmp_path))
     assert (tmp_path / f"{other.run_id}.npz.1.corrupt").read_bytes() == b"truncated"
     assert np.array_equal(t4, fresh_t)
+
+
+def test_run_ids_change_with_the_package_code(tmp_path):
+    """An edited module (an operator, a task) gives new run ids: no stale runs reused."""
+    from bsc_gym.benchmark import identity
+
+    assert identity.run_identity(manual(1))["code_sha256"] == identity.code_digest()
+    pkg = tmp_path / "pkg"
+    (pkg / "human_models" / "__pycache__").mkdir(parents=True)
+    (pkg / "human_models" / "trench_operator.py").write_text("GAIN = 1.0\n")
+    (pkg / "scene.xml").write_text("<mujoco/>")
+    first = identity.code_digest(pkg)
+    (pkg / "human_models" / "__pycache__" / "trench_operator.pyc").write_bytes(b"\0")
+    assert identity.code_digest(pkg) == first  # byte code does not count
+    (pkg / "human_models" / "trench_operator.py").write_text("GAIN = 1.5\n")
+    assert identity.code_digest(pkg) != first
+    (pkg / "human_models" / "trench_operator.py").write_text("GAIN = 1.0\n")
+    assert identity.code_digest(pkg) == first
+    (pkg / "human_models" / "new.py").write_text("")
+    assert identity.code_digest(pkg) != first
