@@ -150,3 +150,96 @@ def test_profile_is_the_same_before_and_after_the_kernels_compile(monkeypatch):
     after = g.profile(8, 0.05)
     assert soil_module._COMPILED is not None
     assert before.tobytes() == after.tobytes()
+
+
+V1_AIR_STEPS = """
+import warnings
+warnings.simplefilter("ignore")
+import gymnasium as gym
+import numpy as np
+from numba.core.registry import CPUDispatcher
+import bsc_gym
+from bsc_gym.envs.excavator import circuit, soil_kernels_v1
+env = gym.make("bsc/ExcavatorTrenchLoad-v1")
+env.reset(seed=0)
+rng = np.random.default_rng(0)
+for _ in range(30):
+    env.step(rng.uniform(-1, 1, env.action_space.shape))
+world = env.unwrapped.world
+assert not world.soil.kernels_used and not world.circuit.compiled
+print(sorted(f"{m.__name__}.{name}" for m in (circuit, soil_kernels_v1)
+             for name, obj in vars(m).items()
+             if isinstance(obj, CPUDispatcher) and obj.signatures))
+"""
+
+
+def test_v1_steps_in_the_air_compile_no_kernel():
+    """v1's circuit runs interpreted and the soil kernels are skipped until soil is touched."""
+    out = subprocess.run([sys.executable, "-c", V1_AIR_STEPS], capture_output=True,
+                         text=True, timeout=120, check=True).stdout
+    assert out.strip() == "[]", out
+
+
+def test_v1_circuit_interpreted_is_compiled_bit_for_bit():
+    """The kernels the v1 circuit runs before and after compile() give the same floats."""
+    from bsc_gym.envs.excavator import circuit as cm
+    from bsc_gym.envs.excavator.excavator_v1 import make_trench_load_env_v1
+
+    c = make_trench_load_env_v1().world.circuit
+    rng = np.random.default_rng(2)
+    lo, hi = c.th0, c.th0 + (cm.ARM_TABLE_POINTS - 1) / c.inv_step
+    saturated = 0
+    for k in range(300):
+        u = rng.uniform(-1.2, 1.2, 4)
+        if k % 4 == 0:
+            u[:] = rng.choice([-1.0, 1.0], 4)  # every function at full stroke: flow shared
+        if k % 7 == 0:
+            u[rng.integers(0, 4)] = 0.0
+        q = rng.uniform(lo - 0.05, hi + 0.05)
+        torque = rng.normal(0.0, 2.0, 4) * np.abs(c.relief) * c.cap_area
+        state = {"spool": rng.uniform(-1, 1, 4), "torque": torque}
+        kv, offset = rng.uniform(0.0, 50.0, 4), rng.normal(0.0, 0.3, 4)  # windup both ways
+        moved = rng.choice([0.0, 1e-4, 0.01], 4)
+        outs = []
+        for kernels in (cm.INTERPRETED, cm.COMPILED):
+            spool, tq = state["spool"].copy(), state["torque"].copy()
+            arrays = [np.zeros(4) for _ in range(6)] + [np.zeros(2), np.zeros(4), np.zeros(4)]
+            rate, tau_lo, tau_hi, pressure, flow, _, pump, p_load, g = arrays
+            kernels.step(u, q, spool, c.alpha, c.deadband, tq, c.arms, c.th0, c.inv_step,
+                         c.cap_area, c.rod_area, c.g_ext, c.g_ret, c.relief, c.q_max,
+                         c.p_max_w, c.relief[1], c.margin, c.leak, rate, tau_lo, tau_hi,
+                         pressure, flow, pump, p_load, g)
+            ctrl, forcerange = np.zeros(12), np.zeros((12, 2))
+            kernels.servo_inputs(rate, kv, tau_lo, tau_hi, ctrl, 1, 6, forcerange)
+            act, stalled = q + offset, np.zeros(4, dtype=bool)
+            kernels.after_step(act, q, q - moved, 0.05, tau_lo * 0.5, tau_hi * 0.1, tau_lo,
+                               tau_hi, np.full(4, 200.0), tq, 0.3, spool, c.max_rate,
+                               p_load, c.relief, stalled)
+            arms = [kernels.arm(c.arms[i], c.th0[i], c.inv_step[i], float(q[i]))
+                    for i in range(4)]
+            outs.append(b"".join(np.asarray(a).tobytes() for a in
+                                 (spool, tq, *arrays, ctrl, forcerange, act, stalled, arms)))
+        assert outs[0] == outs[1], k
+        # the pump at its flow or power limit: the bisection that shares the flow ran
+        saturated += bool(pump[1] > 0 and np.isclose(pump[1], min(c.q_max, c.p_max_w / pump[0]),
+                                                     rtol=1e-6))
+    assert saturated > 20, saturated
+
+
+def test_v1_circuit_compiles_at_the_first_soil_kernel_or_after_its_interpreted_steps():
+    from bsc_gym.envs.excavator import circuit as cm
+    from bsc_gym.envs.excavator.excavator_v1 import make_trench_load_env_v1
+
+    env = make_trench_load_env_v1()
+    env.reset(seed=0)
+    c, soil = env.world.circuit, env.world.soil
+    for _ in range(cm.INTERPRETED_STEPS - 1):
+        env.step(np.zeros(4, dtype=np.float32))  # at rest in the air
+    assert not c.compiled and not soil.kernels_used and c.kernels is cm.INTERPRETED
+    env.step(np.zeros(4, dtype=np.float32))
+    assert c.compiled and c.kernels is cm.COMPILED
+    env = make_trench_load_env_v1()
+    env.reset(seed=0)
+    env.world.soil.kernels_used = True  # as after a first cut, pour or avalanche
+    env.step(np.zeros(4, dtype=np.float32))
+    assert env.world.circuit.compiled

@@ -60,7 +60,9 @@ rate at the ready pose at v0's (swing 1.0, boom 0.5, stick 0.7, bucket 1.0 rad/s
 from __future__ import annotations
 
 import math
+import types
 from dataclasses import dataclass, field
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -512,6 +514,43 @@ def after_step(act, q, q_prev, dt, servo_force, ff_force, tau_lo, tau_hi, kp, to
             p_load[i] >= 0.95 * relief[i]
 
 
+class CircuitKernels(NamedTuple):
+    """The circuit's per-step kernels, one way of running them."""
+
+    step: Any
+    servo_inputs: Any
+    after_step: Any
+    arm: Any
+
+
+def _interpreted(kernel: Any, **helpers: Any) -> Any:
+    """``kernel``'s own Python function, calling its ``helpers``' Python functions too.
+
+    The same source, run by the interpreter instead of compiled: the same operations on
+    the same float64 values, so the same results (tested), without numba compiling
+    anything.
+    """
+    fn = kernel.py_func
+    return types.FunctionType(fn.__code__, {**fn.__globals__,
+                                            **{k: v.py_func for k, v in helpers.items()}},
+                              fn.__name__, fn.__defaults__, fn.__closure__)
+
+
+#: The kernels as compiled by numba (on their first call), and as the interpreter runs
+#: them: a circuit runs the latter until :meth:`Circuit.compile` (the v1 world calls it
+#: when the soil model first needs its own kernels) or for :data:`INTERPRETED_STEPS`
+#: steps, so a fresh process that only moves the arm for a while compiles nothing
+#: (issue #18, cold start).
+#: Steps a circuit runs interpreted at most (~115 us a step against ~4 us compiled, so
+#: a long stretch in the air, e.g. random exploration, does not stay slow): 10 s at
+#: 20 Hz, past any check or smoke test, after which it compiles anyway.
+INTERPRETED_STEPS = 200
+COMPILED = CircuitKernels(circuit_step, servo_inputs, after_step, _arm)
+INTERPRETED = CircuitKernels(_interpreted(circuit_step, _arm=_arm,
+                                          _section_flows=_section_flows),
+                             servo_inputs.py_func, after_step.py_func, _arm.py_func)
+
+
 class Circuit:
     """The circuit at model scale, stepped once per control period.
 
@@ -611,6 +650,23 @@ class Circuit:
         self._g = np.zeros(4)
         self._u = np.zeros(4)
         self._q = np.zeros(4)
+        self.compiled = False  # INTERPRETED until compile()
+        self._interpreted_steps = 0
+
+    @property
+    def kernels(self) -> CircuitKernels:
+        """The kernels in use: :data:`INTERPRETED` until :meth:`compile`, then :data:`COMPILED`."""
+        return COMPILED if self.compiled else INTERPRETED
+
+    def compile(self) -> None:
+        """Run the compiled kernels from now on (numba compiles them on their first call)."""
+        self.compiled = True
+
+    def _count_interpreted(self) -> None:
+        """One more interpreted step; compile after :data:`INTERPRETED_STEPS` of them."""
+        self._interpreted_steps += 1
+        if self._interpreted_steps >= INTERPRETED_STEPS:
+            self.compile()
 
     def reset(self, torque: FloatArray | None = None) -> None:
         """Spools closed; the load torques start at ``torque`` (default 0)."""
@@ -622,18 +678,21 @@ class Circuit:
 
     def arm(self, i: int, theta: float) -> float:
         """Signed moment arm dL/dtheta [m/rad] of function ``i`` at ``theta``."""
-        return float(_arm(self.arms[i], self.th0[i], self.inv_step[i], float(theta)))
+        return float(self.kernels.arm(self.arms[i], self.th0[i], self.inv_step[i],
+                                      float(theta)))
 
     def step(self, u: FloatArray, q: FloatArray) -> FloatArray:
         """Advance the spools and solve the circuit; return the joint rate commands."""
         self._u[:] = u
         self._q[:] = q
-        circuit_step(self._u, self._q, self.spool, self.alpha, self.deadband, self.torque,
-                     self.arms, self.th0, self.inv_step, self.cap_area, self.rod_area,
-                     self.g_ext, self.g_ret, self.relief, self.q_max, self.p_max_w,
-                     self.relief[1], self.margin, self.leak, self.rate, self.tau_lo,
-                     self.tau_hi,
-                     self.pressure, self.flow, self.pump, self.p_load, self._g)
+        if not self.compiled:
+            self._count_interpreted()
+        self.kernels.step(self._u, self._q, self.spool, self.alpha, self.deadband,
+                          self.torque, self.arms, self.th0, self.inv_step, self.cap_area,
+                          self.rod_area, self.g_ext, self.g_ret, self.relief, self.q_max,
+                          self.p_max_w, self.relief[1], self.margin, self.leak, self.rate,
+                          self.tau_lo, self.tau_hi, self.pressure, self.flow, self.pump,
+                          self.p_load, self._g)
         return self.rate
 
     def observe(self, torque: FloatArray) -> None:

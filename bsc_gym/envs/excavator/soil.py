@@ -339,6 +339,13 @@ class SoilGrid:
         self._top_seen = self.version
         return math.inf
 
+    def above_soil(self, z: float) -> bool:
+        """Whether a point at height ``z`` is above every cell (``False`` when unsure).
+
+        By :meth:`_known_top`: cheap, once a step; an edge there is buried in nothing.
+        """
+        return self._known_top() <= z
+
     def _above_soil(self, z0: float, z1: float) -> bool:
         """Whether an edge moving between heights ``z0`` and ``z1`` stays above all soil.
 
@@ -390,7 +397,7 @@ class SoilGrid:
         ``reach_cells`` on either side: the edge's own slot is already cut down to it, so
         the undisturbed soil next to it is what it is buried in.
         """
-        if self._known_top() <= center[2]:  # no cell above the edge: h - z > 0 nowhere
+        if self.above_soil(center[2]):  # no cell above the edge: h - z > 0 nowhere
             return 0.0
         cell = max(self.spec.dx_m, self.spec.dy_m)
         pad = 0.5 * self.config.bucket_width_m + (reach_cells + 1) * cell  # _edge_window's

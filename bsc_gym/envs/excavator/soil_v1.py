@@ -260,6 +260,8 @@ class SoilGridV1(SoilGrid):
         self.tiles = np.zeros((-(-spec.ny // TILE_V1), -(-spec.nx // TILE_V1)), dtype=bool)
         self.tan_repose = math.tan(math.radians(config.repose_angle_deg))
         self.passes = 0  # avalanche passes of the last relax() call
+        #: Whether a compiled soil kernel has run (the v1 world then compiles its circuit).
+        self.kernels_used = False
         self._truck = np.zeros(4)
         self._vec = np.zeros((6, 2))
 
@@ -308,6 +310,7 @@ class SoilGridV1(SoilGrid):
         if r0 >= r1 or c0 >= c1:
             return 0.0, 0.0, 0.0
         reach = (reach_cells + 0.5) * cell
+        self.kernels_used = True
         firm, total, loose = probe_edge(self.h, self.f, self.x, self.y, r0, r1, c0, c1,
                                         center, lateral, forward,
                                         0.5 * self.config.bucket_width_m, reach, ahead)
@@ -325,6 +328,8 @@ class SoilGridV1(SoilGrid):
         ``bulldoze`` on, the surplus is pushed ahead along the unit horizontal
         ``forward`` (see :func:`~.soil_kernels_v1.cut_v1`).
         """
+        if self._above_soil(float(center0[2]), float(center1[2])):
+            return 0.0, 0.0  # swept over no soil: what cut_v1 returns, without it
         cfg, s = self.config, self.spec
         cell = max(s.dx_m, s.dy_m)
         margin = 1 + int(math.ceil(cfg.push_ahead_m / cell))
@@ -332,6 +337,7 @@ class SoilGridV1(SoilGrid):
         if r0 >= r1 or c0 >= c1:
             return 0.0, 0.0
         push = bool(cfg.bulldoze) and float(forward[0] ** 2 + forward[1] ** 2) > 0.25
+        self.kernels_used = True
         take, pushed = cut_v1(self.h, self.f, self.x, self.y, r0, r1, c0, c1, center0,
                               center1, lateral, 0.5 * cfg.bucket_width_m, 0.5 * cell,
                               s.floor_z_m, max(room_m3, 0.0), s.cell_area_m2, self.swell,
@@ -362,6 +368,7 @@ class SoilGridV1(SoilGrid):
         share = volume_m3 / (n * n)
         each = share * self.swell / s.cell_area_m2
         self._truck[:] = truck_box
+        self.kernels_used = True
         n_truck, n_grid, r_lo, r_hi, c_lo, c_hi = pour_samples(
             self.h, s.x0_m, s.y0_m, s.dx_m, s.dy_m, np.ascontiguousarray(center_xy[:2]),
             np.ascontiguousarray(length_xy[:2]), np.ascontiguousarray(width_xy[:2]), n,
@@ -391,6 +398,7 @@ class SoilGridV1(SoilGrid):
         if not self.tiles.any():
             return
         s, cfg = self.spec, self.config
+        self.kernels_used = True
         passes, visited = relax8(self.h, self.f, self.tiles, self.tile, s.dx_m, s.dy_m,
                                  self.tan_repose, self.swell, s.floor_z_m,
                                  cfg.relax_max_passes, cfg.relax_tol_m,

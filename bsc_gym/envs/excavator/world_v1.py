@@ -22,7 +22,7 @@ import numpy as np
 
 from ...validation import FloatArray
 from ..core import SensorSpec, State
-from .circuit import Circuit, CircuitConfig, after_step, servo_inputs
+from .circuit import Circuit, CircuitConfig
 from .hydraulics import AxisConfig  # noqa: F401  (the inherited `axes` field's annotation)
 from .soil import retained_volume_m3
 from .soil_v1 import SoilConfigV1, SoilGridV1, SoilResistance
@@ -174,16 +174,22 @@ class ExcavatorWorldV1(ExcavatorWorld):
         density = scfg.density_kg_m3
         u = np.minimum(np.maximum(np.asarray(command, dtype=np.float64), -1.0), 1.0)
         q = d.qpos[self._qadr]
+        if not c.compiled and soil.kernels_used:
+            c.compile()  # numba is compiling the soil's kernels anyway
+        k = c.kernels
         rates = c.step(u, q)
-        servo_inputs(rates, self._kv, c.tau_lo, c.tau_hi, d.ctrl, self._servo0, self._ff0,
-                     m.actuator_forcerange)
+        k.servo_inputs(rates, self._kv, c.tau_lo, c.tau_hi, d.ctrl, self._servo0, self._ff0,
+                       m.actuator_forcerange)
 
         center0, lateral0, tip_dir0, _ = self._edge
         rake = self._rake(tip_dir0, self._edge_velocity)
         travel = self._travel
         horizontal = math.hypot(travel[0], travel[1])
         forward = travel[:2] / horizontal if horizontal > 0.3 else self._zero2
-        depth, total, ahead = soil.probe(center0, lateral0, forward)
+        if soil.above_soil(float(center0[2])):  # no cell above the edge: nothing to probe
+            depth = total = ahead = 0.0  # (the loose soil ahead counts only when buried)
+        else:
+            depth, total, ahead = soil.probe(center0, lateral0, forward)
         loose = max(total - depth, 0.0)
         force = 0.0
         if total > 0.0:
@@ -196,9 +202,10 @@ class ExcavatorWorldV1(ExcavatorWorld):
 
         q_prev = q.copy()
         mujoco.mj_step(m, d, nstep=self.frame_skip)
-        after_step(d.act, d.qpos[self._qadr], q_prev, self.dt, d.actuator_force[self._servo],
-                   d.actuator_force[self._ff], c.tau_lo, c.tau_hi, self._kp, c.torque,
-                   c.pressure_alpha, c.spool, self._rated, c.p_load, c.relief, self._stalled)
+        k.after_step(d.act, d.qpos[self._qadr], q_prev, self.dt,
+                     d.actuator_force[self._servo], d.actuator_force[self._ff], c.tau_lo,
+                     c.tau_hi, self._kp, c.torque, c.pressure_alpha, c.spool, self._rated,
+                     c.p_load, c.relief, self._stalled)
 
         self._edge = edge = self._edge_pose()
         center1, lateral1 = edge[0], edge[1]
