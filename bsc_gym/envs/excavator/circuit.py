@@ -62,7 +62,7 @@ from __future__ import annotations
 import math
 import types
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -514,7 +514,8 @@ def after_step(act, q, q_prev, dt, servo_force, ff_force, tau_lo, tau_hi, kp, to
             p_load[i] >= 0.95 * relief[i]
 
 
-class CircuitKernels(NamedTuple):
+@dataclass(frozen=True)
+class CircuitKernels:
     """The circuit's per-step kernels, one way of running them."""
 
     step: Any
