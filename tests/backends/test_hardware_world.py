@@ -145,14 +145,44 @@ def test_signal_handlers_installed_while_open_and_restored():
     assert {s: signal.getsignal(s) for s in base.SIGNALS} == before
 
 
-def test_sigint_stops_the_robot_then_raises_keyboard_interrupt(world):
-    world.reset()
-    world.apply(np.array([0.5, 0.0, 0.0]))
-    threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT)).start()
-    with pytest.raises(KeyboardInterrupt):
-        for _ in range(1000):
+@pytest.fixture
+def sigint_default():
+    """SIGINT as Python sets it up by default (raise KeyboardInterrupt), whatever this
+    process inherited: a shell runs background jobs with SIGINT ignored, and Python then
+    keeps it ignored."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
+def test_sigint_stops_the_robot_then_raises_keyboard_interrupt(sigint_default):
+    world = FakeLinkWorld()  # hooks SIGINT over the default handler
+    try:
+        world.reset()
+        world.apply(np.array([0.5, 0.0, 0.0]))
+        threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT)).start()
+        with pytest.raises(KeyboardInterrupt):
+            for _ in range(1000):
+                world.apply(np.array([0.5, 0.0, 0.0]))
+        assert is_stop(world.wire[-1])
+    finally:
+        world.close()
+
+
+def test_an_ignored_sigint_stops_the_robot_and_stays_ignored():
+    """Passed on to the previous handler: one that ignores SIGINT still ignores it."""
+    before = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    world = FakeLinkWorld()
+    try:
+        world.reset()
+        world.apply(np.array([0.5, 0.0, 0.0]))
+        os.kill(os.getpid(), signal.SIGINT)  # handled before the next bytecode runs on
+        with pytest.raises(EnvStateError, match="stopped \\(signal SIGINT\\)"):
             world.apply(np.array([0.5, 0.0, 0.0]))
-    assert is_stop(world.wire[-1])
+        assert is_stop(world.wire[-1])
+    finally:
+        world.close()
+        signal.signal(signal.SIGINT, before)
 
 
 def test_task_env_stops_on_any_exception_in_step_and_reports_timing():
