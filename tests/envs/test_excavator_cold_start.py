@@ -18,17 +18,22 @@ from bsc_gym.envs.excavator import soil as soil_module
 from bsc_gym.envs.excavator.hydraulics import DEFAULT_AXES, Hydraulics, valve
 from bsc_gym.envs.excavator.soil import TILE, GridSpec, SoilConfig, SoilGrid
 
-AIR_STEPS = """
+#: A fresh process: make the env ``{env_id}``, reset it, 30 seeded random steps (the
+#: bucket starts in the air); the checks of each test follow.
+_IN_THE_AIR = """
 import sys, warnings
 warnings.simplefilter("ignore")
 import gymnasium as gym
 import numpy as np
 import bsc_gym
-env = gym.make("bsc/ExcavatorTrenchLoad-v0")
+env = gym.make("{env_id}")
 env.reset(seed=0)
 rng = np.random.default_rng(0)
 for _ in range(30):
     env.step(rng.uniform(-1, 1, env.action_space.shape))
+"""
+
+AIR_STEPS = _IN_THE_AIR.format(env_id="bsc/ExcavatorTrenchLoad-v0") + """
 soil = env.unwrapped.world.soil
 assert soil.version == 0, soil.version  # the bucket stayed above the soil
 print(sorted(m for m in ("numba", "scipy", "bsc_gym.envs.excavator.soil_kernels")
@@ -152,19 +157,9 @@ def test_profile_is_the_same_before_and_after_the_kernels_compile(monkeypatch):
     assert before.tobytes() == after.tobytes()
 
 
-V1_AIR_STEPS = """
-import warnings
-warnings.simplefilter("ignore")
-import gymnasium as gym
-import numpy as np
+V1_AIR_STEPS = _IN_THE_AIR.format(env_id="bsc/ExcavatorTrenchLoad-v1") + """
 from numba.core.registry import CPUDispatcher
-import bsc_gym
 from bsc_gym.envs.excavator import circuit, soil_kernels_v1
-env = gym.make("bsc/ExcavatorTrenchLoad-v1")
-env.reset(seed=0)
-rng = np.random.default_rng(0)
-for _ in range(30):
-    env.step(rng.uniform(-1, 1, env.action_space.shape))
 world = env.unwrapped.world
 assert not world.soil.kernels_used and not world.circuit.compiled
 print(sorted(f"{m.__name__}.{name}" for m in (circuit, soil_kernels_v1)
