@@ -1,9 +1,10 @@
 """Fan runs out through joblib: loky processes locally, Dask or Ray on a cluster.
 
 Local worker processes (loky) exit when the process that submitted their task dies
-(``kill -9`` included): each task starts a daemon thread that polls its parent every
-:data:`PARENT_POLL_S` seconds and ends the worker with ``os._exit`` once it is gone, and
-the task checks again just before it writes to the store. Loky's own shutdown does not
+(``kill -9`` included): a worker's first task starts a daemon thread that polls its
+parent every :data:`PARENT_POLL_S` seconds for the rest of the worker's life and ends the
+worker with ``os._exit`` once it is gone (mid-task or waiting for a task that will never
+come), and each task checks again just before it writes to the store. Loky's own shutdown does not
 cover this: a worker in the middle of a task finishes it (and writes its file) first.
 """
 
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 import os
 import threading
+import time
 from collections.abc import Iterable, Iterator
 from typing import Any
 
@@ -40,29 +42,41 @@ def _parent_alive(parent_pid: int) -> bool:
     return os.getppid() == parent_pid
 
 
+#: Parents this (worker) process watches for its whole life, one daemon thread each.
+_WATCHED: set[int] = set()
+_WATCHED_LOCK = threading.Lock()
+
+
 class _ParentWatch:
-    """Ends this (worker) process when ``parent_pid`` stops being its parent."""
+    """Ends this (worker) process when ``parent_pid`` stops being its parent.
+
+    The watching thread starts with the first task and lives as long as the worker: a
+    worker that has finished its task and waits for the next one, which a killed parent
+    will never send, also ends within :data:`PARENT_POLL_S` (its queue's pipe need not
+    close while other workers hold it).
+    """
 
     def __init__(self, parent_pid: int | None, poll_s: float = PARENT_POLL_S) -> None:
         # Watch only a real parent: a remote worker (dask, ray) or the parent itself
         # (sequential) has nothing to watch.
         self.parent_pid = parent_pid if parent_pid is not None and \
             parent_pid != os.getpid() and os.getppid() == parent_pid else None
-        self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
         self._poll_s = poll_s
 
     def __enter__(self) -> _ParentWatch:
-        if self.parent_pid is not None:
-            self._thread = threading.Thread(target=self._watch, daemon=True,
-                                            name="bsc_gym-parent-watch")
-            self._thread.start()
+        parent = self.parent_pid
+        if parent is not None:
+            with _WATCHED_LOCK:
+                if parent not in _WATCHED:
+                    _WATCHED.add(parent)
+                    threading.Thread(target=self._watch, args=(parent,), daemon=True,
+                                     name="bsc_gym-parent-watch").start()
         return self
 
-    def _watch(self) -> None:
-        assert self.parent_pid is not None
-        while not self._stop.wait(self._poll_s):
-            if not _parent_alive(self.parent_pid):
+    def _watch(self, parent: int) -> None:
+        while True:
+            time.sleep(self._poll_s)
+            if not _parent_alive(parent):
                 os._exit(ORPHAN_EXIT_CODE)
 
     def check(self) -> None:
@@ -71,9 +85,7 @@ class _ParentWatch:
             raise ParentGone(f"parent process {self.parent_pid} has died")
 
     def __exit__(self, *exc: Any) -> None:
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join()
+        return None  # the watching thread stays for the worker's next task
 
 
 def _run_and_store(spec: RunSpec, root: str, parent_pid: int | None = None) -> str:

@@ -190,3 +190,32 @@ def test_quadrotor_runs_use_pilots_and_report_flight_metrics():
     assert isinstance(task_config(spec.env_id, {"capture_radius_m": 0.25}), QuadTaskConfig)
     with pytest.raises(ValueError, match="not a bsc_gym id"):
         task_config("bsc/Unknown-v0", {"a": 1})
+
+
+@pytest.mark.skipif(not pathlib.Path("/proc/self/stat").exists(), reason="needs Linux /proc")
+def test_idle_loky_workers_exit_when_their_parent_is_killed():
+    """Workers waiting for a task a killed parent will never send end too (not in 300 s)."""
+    script = textwrap.dedent("""
+        import os, time
+        from bsc_gym.benchmark.pool import Pool
+        pool = Pool(backend="loky", n_jobs=2, progress=False)
+        futures = [pool.call(os.getpid) for _ in range(4)]
+        print(" ".join(str(p) for p in sorted({f.result() for f in futures})), flush=True)
+        time.sleep(120)
+    """)
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
+                            stderr=subprocess.DEVNULL, text=True)
+    try:
+        workers = [int(p) for p in proc.stdout.readline().split()]
+        assert workers, "no worker ran a task"
+        time.sleep(1.0)  # idle: their tasks are done, none is coming
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    killed_at = time.time()
+    while time.time() - killed_at < 10 and not all(_gone(p) for p in workers):
+        time.sleep(0.1)
+    alive = [p for p in workers if not _gone(p)]
+    for p in alive:
+        os.kill(p, signal.SIGKILL)
+    assert not alive, f"idle workers {alive} still running after the parent died"
