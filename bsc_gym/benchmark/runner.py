@@ -4,8 +4,9 @@ Local worker processes (loky) exit when the process that submitted their task di
 (``kill -9`` included): a worker's first task starts a daemon thread that polls its
 parent every :data:`PARENT_POLL_S` seconds for the rest of the worker's life and ends the
 worker with ``os._exit`` once it is gone (mid-task or waiting for a task that will never
-come), and each task checks again just before it writes to the store. Loky's own shutdown does not
-cover this: a worker in the middle of a task finishes it (and writes its file) first.
+come), and each task checks again just before it writes to the store. Loky's own
+shutdown does not cover this: a worker in the middle of a task finishes it (and writes
+its file) first.
 """
 
 from __future__ import annotations

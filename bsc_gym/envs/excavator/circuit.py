@@ -537,15 +537,16 @@ def _interpreted(kernel: Any, **helpers: Any) -> Any:
                               fn.__name__, fn.__defaults__, fn.__closure__)
 
 
+#: Steps a circuit runs interpreted at most (~115 us a step against ~4 us compiled, so
+#: a long stretch in the air, e.g. random exploration, does not stay slow): 10 s at
+#: 20 Hz, past any check or smoke test, after which it compiles anyway.
+INTERPRETED_STEPS = 200
+
 #: The kernels as compiled by numba (on their first call), and as the interpreter runs
 #: them: a circuit runs the latter until :meth:`Circuit.compile` (the v1 world calls it
 #: when the soil model first needs its own kernels) or for :data:`INTERPRETED_STEPS`
 #: steps, so a fresh process that only moves the arm for a while compiles nothing
 #: (issue #18, cold start).
-#: Steps a circuit runs interpreted at most (~115 us a step against ~4 us compiled, so
-#: a long stretch in the air, e.g. random exploration, does not stay slow): 10 s at
-#: 20 Hz, past any check or smoke test, after which it compiles anyway.
-INTERPRETED_STEPS = 200
 COMPILED = CircuitKernels(circuit_step, servo_inputs, after_step, _arm)
 INTERPRETED = CircuitKernels(_interpreted(circuit_step, _arm=_arm,
                                           _section_flows=_section_flows),

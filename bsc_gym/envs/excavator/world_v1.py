@@ -176,8 +176,8 @@ class ExcavatorWorldV1(ExcavatorWorld):
         q = d.qpos[self._qadr]
         if not c.compiled and soil.kernels_used:
             c.compile()  # numba is compiling the soil's kernels anyway
+        rates = c.step(u, q)  # (may compile after its interpreted steps)
         k = c.kernels
-        rates = c.step(u, q)
         k.servo_inputs(rates, self._kv, c.tau_lo, c.tau_hi, d.ctrl, self._servo0, self._ff0,
                        m.actuator_forcerange)
 
