@@ -261,3 +261,30 @@ def mcnemar_exact(a: ArrayLike, b: ArrayLike) -> McNemar:
     discordant = a_only + b_only
     p = float(stats.binomtest(b_only, discordant, 0.5).pvalue) if discordant else 1.0
     return McNemar(n=int(x.size), a_only=a_only, b_only=b_only, both=int(np.sum(x & y)), p=p)
+
+
+def holm(p_values: ArrayLike) -> np.ndarray:
+    """Holm's (1979) step-down adjusted p-values of a family of tests.
+
+    With the ``m`` p-values sorted ascending, ``p_(i)`` becomes
+    ``max_{j <= i} min(1, (m - j + 1) p_(j))`` (1-based ``j``); rejecting where the
+    adjusted value is ``<= alpha`` controls the family-wise error rate at ``alpha``
+    under any dependence between the tests. ``nan`` (a test that could not be made, e.g.
+    Wilcoxon on all-zero differences) stays ``nan`` and is not counted in ``m``.
+
+    Raises:
+        ValueError: for a value outside ``[0, 1]`` or an array that is not 1-D.
+    """
+    p = np.asarray(p_values, dtype=float)
+    if p.ndim != 1:
+        raise ValueError(f"p_values: expected a 1-D array, got shape {p.shape}")
+    known = ~np.isnan(p)
+    if np.any((p[known] < 0.0) | (p[known] > 1.0)):
+        raise ValueError(f"p_values: expected values in [0, 1] (or nan), got {p}")
+    out = np.full(p.shape, math.nan)
+    index = np.flatnonzero(known)
+    order = index[np.argsort(p[index], kind="stable")]
+    m = order.size
+    scaled = np.minimum(1.0, (m - np.arange(m)) * p[order])
+    out[order] = np.maximum.accumulate(scaled)
+    return out

@@ -2,6 +2,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 from scipy import stats
 
 from bsc_gym.benchmark.stats import (
@@ -104,3 +106,36 @@ def test_mcnemar_exact_hand_worked():
     assert mcnemar_exact([True] * 6, [False] * 6).p == pytest.approx(2 / 64)
     with pytest.raises(ValueError, match="equal length"):
         mcnemar_exact([True], [True, False])
+
+
+def test_holm_matches_the_step_down_by_hand():
+    from bsc_gym.benchmark.stats import holm
+
+    # sorted 0.01, 0.02, 0.03, 0.04 -> 4*0.01, 3*0.02, 2*0.03, 1*0.04, then the running max
+    got = holm([0.03, 0.01, 0.04, 0.02])
+    assert got == pytest.approx([0.06, 0.04, 0.06, 0.06])
+    # a large first p-value caps at 1 and carries up; nan is not counted in m
+    got = holm([0.5, math.nan, 0.001])
+    assert got[0] == pytest.approx(0.5) and math.isnan(got[1]) and got[2] == pytest.approx(0.002)
+    assert holm([]).size == 0
+
+
+@given(st.lists(st.floats(0.0, 1.0), min_size=1, max_size=12))
+def test_holm_is_monotone_bounded_and_never_below_the_raw_p(ps):
+    from bsc_gym.benchmark.stats import holm
+
+    p = np.array(ps)
+    adj = holm(p)
+    assert np.all(adj >= p - 1e-15) and np.all(adj <= 1.0)
+    order = np.argsort(p, kind="stable")
+    assert np.all(np.diff(adj[order]) >= 0.0)  # the order of the raw p-values is kept
+    assert adj.min() == pytest.approx(min(1.0, p.size * p.min()))
+
+
+def test_holm_refuses_what_is_not_a_p_value():
+    from bsc_gym.benchmark.stats import holm
+
+    with pytest.raises(ValueError, match=r"\[0, 1\]"):
+        holm([0.2, 1.5])
+    with pytest.raises(ValueError, match="1-D"):
+        holm([[0.1]])

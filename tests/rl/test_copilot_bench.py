@@ -144,3 +144,54 @@ def test_copilot_assist_passes_gymnasiums_checker(task, kind):
     assert isinstance(again, CopilotAssist) and again.kind == env.kind
     again.close()
     env.close()
+
+
+def verdict_data(n: int = 10) -> pd.DataFrame:
+    """Per-operator scores (higher is better) and a bad count, by condition.
+
+    reddy: 2 higher than every other condition for everyone (no more bad); residual: as
+    high, but with more bad; random: manual plus one operator's outlier (a large mean
+    gain, no consistent one); bsc: manual with alternating small differences.
+    """
+    rows = []
+    for i in range(n):
+        manual = 1.0 + 0.1 * i
+        score = {"manual": manual, "bsc": manual + (0.05 if i % 2 else -0.05) * (1 + i),
+                 "copilot-random": manual + (50.0 if i == 0 else 0.0),
+                 "copilot-reddy": manual + 60.0 + 0.01 * i,
+                 "copilot-residual": manual + 60.0 + 0.02 * i}
+        for cond, value in score.items():
+            bad = 1.0 + 0.1 * i if cond == "copilot-residual" else 0.0
+            rows.append({"group": "g", "operator_id": f"g|{i:02d}", "condition": cond,
+                         "score": value, "bad": bad})
+    return pd.DataFrame(rows)
+
+
+def test_verdicts_rest_on_the_paired_tests_not_on_the_means():
+    from bsc_gym.benchmark.experiments.copilot import verdict_lines
+
+    lines = verdict_lines(bench(), verdict_data())
+    text = "\n".join(lines)
+    assert len(lines) == 6  # 2 copilots x (bsc, manual, random)
+    for ref in ("bsc", "manual", "copilot-random"):
+        assert f"- copilot-reddy beats {ref}:" in text
+        assert f"- copilot-residual loses to {ref}:" in text  # more bad, whatever the score
+    assert "Holm-adjusted" in text and "n 10" in text
+
+
+def test_a_gain_of_one_operator_is_no_verdict_and_a_loss_is_one():
+    from bsc_gym.benchmark.experiments.copilot import verdict_lines
+
+    per = verdict_data()
+    # the reddy copilot now equals the random control: its mean over manual is +5 from
+    # one operator's outlier; by the paired test that is no gain
+    reddy = per["condition"] == "copilot-reddy"
+    per.loc[reddy, "score"] = per.loc[per["condition"] == "copilot-random", "score"].to_numpy()
+    text = "\n".join(verdict_lines(bench(), per))
+    assert "- copilot-reddy cannot be told apart from manual:" in text
+    assert "- copilot-reddy cannot be told apart from bsc:" in text
+    # lower for everyone: a loss
+    per.loc[reddy, "score"] = per.loc[per["condition"] == "manual", "score"].to_numpy() - 3.0 \
+        - 0.01 * np.arange(reddy.sum())
+    text = "\n".join(verdict_lines(bench(), per))
+    assert "- copilot-reddy loses to manual:" in text

@@ -165,14 +165,59 @@ def trait_lines(bench: CopilotBench, per: pd.DataFrame, group: str) -> list[str]
             "operator's traits (Spearman, per operator):", ""] + lines + [""]
 
 
-def _versus(bench: CopilotBench, sub: pd.DataFrame, cond: str, ref: str) -> str:
-    """``"beats REF (better a vs b, worse c vs d)"`` or ``"does not beat REF (...)"``."""
-    c, r = sub[sub["condition"] == cond], sub[sub["condition"] == ref]
-    up_c, up_r = float(c[bench.better].mean()), float(r[bench.better].mean())
-    dn_c, dn_r = float(c[bench.worse].mean()), float(r[bench.worse].mean())
-    word = "beats" if up_c > up_r and not dn_c > dn_r else "does not beat"
-    return (f"{word} {ref} ({bench.better} {fmt(up_c)} vs {fmt(up_r)}, {bench.worse} "
-            f"{fmt(dn_c)} vs {fmt(dn_r)})")
+#: The verdict's significance level (Holm-adjusted over a group's verdict family).
+ALPHA = 0.05
+#: The references each copilot's verdict compares it with.
+VERDICT_REFS = ("bsc", "manual", RANDOM_COPILOT)
+
+
+def verdict_lines(bench: CopilotBench, sub: pd.DataFrame) -> list[str]:
+    """One group's verdicts, each copilot against each reference, by the paired tests.
+
+    Per copilot and reference (paired by operator): the Wilcoxon signed-rank test on
+    ``bench.better``, Holm-adjusted over the group's family (every copilot against
+    every reference, :func:`~bsc_gym.benchmark.stats.holm`), and on ``bench.worse``,
+    unadjusted (stricter for the claim: any raise at alpha counts against it). A copilot
+    *beats* a reference when it raises ``better`` (rank-biserial > 0) at adjusted
+    p <= :data:`ALPHA` and does not raise ``worse`` at p <= :data:`ALPHA`; it *loses*
+    when it lowers ``better`` at adjusted p <= ALPHA or raises ``worse`` at p <= ALPHA;
+    otherwise the data cannot tell them apart. Each verdict names the medians and the
+    p-values it rests on.
+    """
+    from ..report import paired_stats
+    from ..stats import holm
+
+    tests = []
+    for cond in COPILOT_CONDITIONS:
+        for ref in VERDICT_REFS:
+            up = paired_stats(sub, ref, cond, bench.better)
+            down = paired_stats(sub, ref, cond, bench.worse)
+            if up is not None and down is not None:
+                tests.append((cond, ref, up, down))
+    adjusted = holm([up["wilcoxon_p"] for _, _, up, _ in tests])
+    lines = []
+    for (cond, ref, up, down), p_adj in zip(tests, adjusted, strict=True):
+        raised = _significant(down["wilcoxon_p"]) and down["rank_biserial"] > 0
+        if _significant(p_adj) and up["rank_biserial"] > 0 and not raised:
+            word = "beats"
+        elif (_significant(p_adj) and up["rank_biserial"] < 0) or raised:
+            word = "loses to"
+        else:
+            word = "cannot be told apart from"
+        lines.append(
+            f"- {cond} {word} {ref}: median {bench.better} {fmt(up['median_b'])} vs "
+            f"{fmt(up['median_a'])} (Wilcoxon p {_p(up['wilcoxon_p'])}, Holm-adjusted "
+            f"{_p(p_adj)}), median {bench.worse} {fmt(down['median_b'])} vs "
+            f"{fmt(down['median_a'])} (p {_p(down['wilcoxon_p'])}); n {int(up['n'])}.")
+    return lines
+
+
+def _significant(p: float) -> bool:
+    return math.isfinite(p) and p <= ALPHA
+
+
+def _p(p: float) -> str:
+    return f"{p:.2g}" if math.isfinite(p) else "- (no differences)"
 
 
 def copilot_bench(bench: CopilotBench, opts: Options) -> pathlib.Path:
@@ -195,7 +240,13 @@ def copilot_bench(bench: CopilotBench, opts: Options) -> pathlib.Path:
     for _, r in means.iterrows():
         cells = [fmt(scale * r[c], digits) for c, _, scale, digits in bench.table]
         lines.append(f"| {r['group']} | {r['condition']} | " + " | ".join(cells) + " |")
-    verdict = []
+    verdict = ["## Where a copilot beats BSC and where it fails", "",
+               f"By the paired tests (Wilcoxon signed-rank, per operator): a copilot beats "
+               f"a reference when it raises {bench.better} at p <= {ALPHA} after Holm's "
+               f"adjustment over the group's {len(COPILOT_CONDITIONS) * len(VERDICT_REFS)} "
+               f"comparisons and does not raise {bench.worse} at p <= {ALPHA} (unadjusted); "
+               f"it loses when it lowers {bench.better} or raises {bench.worse} so; "
+               "otherwise the data cannot tell the two apart.", ""]
     for group, _ in bench.groups:
         sub = per[per["group"] == group]
         lines += ["", f"## {group}", ""]
@@ -205,17 +256,10 @@ def copilot_bench(bench: CopilotBench, opts: Options) -> pathlib.Path:
             lines += [f"{a} -> {b}:", ""]
             lines += stats_lines(sub, a, b, bench.metrics, record=opts, scope=group) + [""]
         lines += trait_lines(bench, per, group)
-        for cond in COPILOT_CONDITIONS:
-            cells = [_versus(bench, sub, cond, ref) for ref in ("bsc", "manual",
-                                                                  RANDOM_COPILOT)]
-            verdict.append(f"- {group}, {cond}: " + "; ".join(cells) + ".")
-    lines += ["## Where a copilot beats BSC and where it fails", "",
-              f"By the group means (beats: {bench.better} higher and {bench.worse} no "
-              "higher; the paired tests above say whether a difference is more than "
-              "noise), each learned copilot against BSC, against the operator alone and "
-              "against the random residual:", ""]
-    lines += verdict + [""]
+        verdict += [f"{group}:", "", *verdict_lines(bench, sub), ""]
+    lines += verdict
     return write_report(opts, lines)
 
 
-__all__ = ["CONDITIONS", "CopilotBench", "copilot_bench"]
+__all__ = ["ALPHA", "CONDITIONS", "VERDICT_REFS", "CopilotBench", "copilot_bench",
+           "verdict_lines"]
