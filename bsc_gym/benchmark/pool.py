@@ -24,6 +24,7 @@ from collections.abc import Callable, Iterable
 from concurrent.futures import Future
 from typing import Any
 
+from .identity import code_digest
 from .protocol import RunSpec
 from .runner import BACKENDS, _ParentWatch, _run_and_store, pending, run_all
 from .store import ResultStore
@@ -89,10 +90,10 @@ class Pool:
             for spec in todo:
                 self._runs[root, spec.run_id] = completed(spec.run_id)
             return
-        parent = os.getpid()
+        parent, code = os.getpid(), code_digest()
         for spec in todo:
             self._runs[root, spec.run_id] = self._executor.submit(_run_and_store, spec, root,
-                                                                  parent)
+                                                                  parent, code)
 
     def call(self, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Future:
         """Run ``fn(*args, **kwargs)`` on a worker (``loky``) or here; its future.

@@ -7,6 +7,11 @@ worker with ``os._exit`` once it is gone (mid-task or waiting for a task that wi
 come), and each task checks again just before it writes to the store. Loky's own
 shutdown does not cover this: a worker in the middle of a task finishes it (and writes
 its file) first.
+
+Every worker runs the submitting process's code or none: a task carries the parent's
+:func:`~.identity.code_digest`, and a worker whose installed ``bsc_gym`` differs (a Dask
+or Ray node with another checkout) refuses it with :class:`CodeMismatchError` before it
+runs anything, instead of storing rows under run ids the parent never looks for.
 """
 
 from __future__ import annotations
@@ -19,7 +24,7 @@ from typing import Any
 
 from joblib import Parallel, delayed, parallel_config
 
-from .identity import run_id_of, run_identity
+from .identity import code_digest, run_id_of, run_identity
 from .protocol import RunSpec, execute
 from .store import ResultStore
 
@@ -32,6 +37,39 @@ ORPHAN_EXIT_CODE = 70
 
 class ParentGone(RuntimeError):
     """The process that submitted the task has died."""
+
+
+class CodeMismatchError(RuntimeError):
+    """A worker's installed ``bsc_gym`` is not the submitting process's."""
+
+
+def check_code(expected: str | None) -> None:
+    """Refuse to run a task submitted by a process with other ``bsc_gym`` code.
+
+    Args:
+        expected: the submitting process's :func:`~.identity.code_digest` (``None``:
+            the same process, nothing to check).
+
+    Raises:
+        CodeMismatchError: naming both digests, this worker's package, its version and
+            its host, and what to do.
+    """
+    if expected is None:
+        return
+    mine = code_digest()
+    if mine != expected:
+        import pathlib
+        import socket
+
+        from .. import __version__
+
+        here = pathlib.Path(__file__).resolve().parents[1]
+        raise CodeMismatchError(
+            f"this worker's bsc_gym (version {__version__} at {here} on "
+            f"{socket.gethostname()}, code digest {mine[:16]}...) is not the code of the "
+            f"process that submitted the run (code digest {expected[:16]}...): install the "
+            "same bsc_gym files on every worker (e.g. pip install the same commit), "
+            "otherwise its runs would be stored under run ids the benchmark never reads")
 
 
 def _parent_alive(parent_pid: int) -> bool:
@@ -89,7 +127,8 @@ class _ParentWatch:
         return None  # the watching thread stays for the worker's next task
 
 
-def _run_and_store(spec: RunSpec, root: str, parent_pid: int | None = None) -> str:
+def _run_and_store(spec: RunSpec, root: str, parent_pid: int | None = None,
+                   code: str | None = None) -> str:
     """Worker task: execute one run and store its rows (atomically, verified).
 
     Args:
@@ -97,7 +136,9 @@ def _run_and_store(spec: RunSpec, root: str, parent_pid: int | None = None) -> s
         root: the store's folder.
         parent_pid: the submitting process; a worker whose parent it is exits when it
             dies (see the module docstring).
+        code: the submitting process's code digest; checked by :func:`check_code`.
     """
+    check_code(code)
     with _ParentWatch(parent_pid) as watch:
         store = ResultStore(root)
         identity = run_identity(spec)
@@ -159,11 +200,12 @@ def run_all(specs: Iterable[RunSpec], store: ResultStore, *, backend: str = "lok
         return len(todo)
     jobs = n_jobs if n_jobs is not None else 2
     parent = os.getpid() if backend == "loky" else None
+    code = code_digest()
     streaming = backend != "ray"  # joblib's ray backend returns lists only
     with _backend(backend, address):
         results: Iterator[Any] | list[Any] = Parallel(
             n_jobs=jobs, return_as="generator_unordered" if streaming else "list")(
-            delayed(_run_and_store)(spec, root, parent) for spec in todo)
+            delayed(_run_and_store)(spec, root, parent, code) for spec in todo)
         for _ in results:
             bar.update(1)
     bar.close()

@@ -219,3 +219,33 @@ def test_idle_loky_workers_exit_when_their_parent_is_killed():
     for p in alive:
         os.kill(p, signal.SIGKILL)
     assert not alive, f"idle workers {alive} still running after the parent died"
+
+
+def test_a_worker_with_other_code_refuses_the_run_and_says_why(tmp_path):
+    from bsc_gym.benchmark.identity import code_digest
+    from bsc_gym.benchmark.runner import CodeMismatchError, _run_and_store
+
+    store = ResultStore(tmp_path)
+    with pytest.raises(CodeMismatchError, match=r"install the same bsc_gym files") as err:
+        _run_and_store(specs(1)[0], str(tmp_path), None, "f" * 64)
+    assert "ffffffffffffffff" in str(err.value) and code_digest()[:16] in str(err.value)
+    assert not list(tmp_path.rglob("*.parquet"))  # nothing stored
+    assert _run_and_store(specs(1)[0], str(tmp_path), None, code_digest()) in store
+
+
+def test_dask_workers_with_other_code_than_the_parent_refuse_its_runs(tmp_path, monkeypatch):
+    """The parent's code digest differs from its workers' (as on a node with another
+    checkout): the run fails with the mismatch named, and nothing is stored."""
+    distributed = pytest.importorskip("dask.distributed")
+    from bsc_gym.benchmark import identity
+    from bsc_gym.benchmark.runner import CodeMismatchError
+
+    # two workers: with one worker thread joblib runs the tasks in the parent itself
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
+                                  dashboard_address=None, processes=True) as cluster:
+        monkeypatch.setattr(identity, "_code", ["0" * 64])  # the parent's "other" code
+        store = ResultStore(tmp_path)
+        with pytest.raises(CodeMismatchError, match="not the code of the process"):
+            run_all(specs(1), store, backend="dask", address=cluster.scheduler_address,
+                    progress=False)
+    assert not list(tmp_path.rglob("*.parquet"))
