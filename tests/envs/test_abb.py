@@ -54,6 +54,24 @@ def test_projection_and_colour_segmentation_agree_on_rendered_frames(seed):
     env.close()
 
 
+@pytest.mark.parametrize("camera", ["center", "side_view", "side"])
+def test_the_cameras_see_no_bookkeeping_sites(camera):
+    """The flange, camera and grasp sites (group 4) are not drawn into an image: it is
+    the same with every site made transparent (the grasp site used to show as a grey
+    ball in the middle of the centre camera's image)."""
+    env = gym.make(ENV_ID, render_mode="rgb_array", camera=camera)
+    env.reset(seed=0)
+    model = env.unwrapped.model
+    seen = env.render()
+    saved = model.site_rgba.copy()
+    try:
+        model.site_rgba[:, 3] = 0.0
+        assert np.array_equal(env.render(), seen)
+    finally:
+        model.site_rgba[:] = saved
+    env.close()
+
+
 def test_a_hidden_object_is_not_detected():
     env = gym.make(ENV_ID)
     env.reset(seed=0, options={"objects": ("ball", "can")})

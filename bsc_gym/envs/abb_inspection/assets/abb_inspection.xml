@@ -65,15 +65,15 @@
                        armature="0.1"/>
                 <geom class="link" type="cylinder" size="0.06 0.0675" pos="0.0675 0 0"
                       quat="0.7071068 0 0.7071068 0" mass="1.5" material="dark"/>
-                <site name="flange" pos="0.135 0 0" size="0.005"/>
+                <site name="flange" pos="0.135 0 0" size="0.005" group="4"/>
                 <body name="gripper" pos="0.135 0 0" gravcomp="1">
                   <geom name="palm" type="box" size="0.04 0.07 0.04" pos="0.04 0 0" mass="1.6"
                         material="dark" contype="0" conaffinity="0" group="1"/>
                   <camera name="center" pos="0.08 0 0" quat="0.5 0.5 -0.5 -0.5" fovy="60"/>
                   <camera name="side_view" pos="0.08 0 0.06"
                           quat="0.59636781 0.3799282 -0.3799282 -0.59636781" fovy="60"/>
-                  <site name="camera" pos="0.08 0 0" size="0.004"/>
-                  <site name="grasp" pos="0.16 0 0" size="0.004"/>
+                  <site name="camera" pos="0.08 0 0" size="0.004" group="4"/>
+                  <site name="grasp" pos="0.16 0 0" size="0.004" group="4"/>
                   <body name="finger_r" pos="0.08 -0.012 0" gravcomp="1">
                     <joint name="finger_r" class="finger" axis="0 -1 0"/>
                     <geom name="finger_r" class="finger" size="0.06 0.006 0.015"
