@@ -55,7 +55,11 @@ class EgmConfig(LinkConfig):
         control_hz: the env's control rate (the EGM cycle itself is the controller's).
         bind_host: address the EGM UDP socket binds (``None``: 127.0.0.1 for a loopback
             controller, every interface otherwise).
-        camera: ``"rig"`` (frames from the rig channel) or ``"opencv:N"`` / ``"opencv:URL"``.
+        camera: ``"rig"`` (frames from the rig channel), ``"opencv:N"`` / ``"opencv:URL"``
+            (an OpenCV device) or ``"ros:ws://HOST:PORT/TOPIC"`` (a ``sensor_msgs/Image``
+            topic through the rosbridge server at ``ws://HOST:PORT``, e.g.
+            ``"ros:ws://127.0.0.1:9090/camera/image_raw"``).
+        camera_ros_version: with a ``ros:`` camera, the ROS generation of its type name.
         camera_stale_s: a newest frame older than this is an error [s, wall clock].
         stale_command_periods: a command older than this many control periods is
             answered with a stop, then no more.
@@ -65,6 +69,7 @@ class EgmConfig(LinkConfig):
     control_hz: float = 50.0
     bind_host: str | None = None
     camera: str = "rig"
+    camera_ros_version: int = 2
     camera_stale_s: float = 0.5
     stale_command_periods: float = 2.0
     guard: GuardConfig | None = None
@@ -72,8 +77,16 @@ class EgmConfig(LinkConfig):
     def __post_init__(self) -> None:
         super().__post_init__()
         check_real("control_hz", self.control_hz, low=5.0, high=250.0)
-        if not (self.camera == "rig" or self.camera.startswith("opencv:")):
-            raise ConfigError(f"camera: expected 'rig' or 'opencv:DEVICE', got {self.camera!r}")
+        if not isinstance(self.camera, str) or not (
+                self.camera == "rig" or self.camera.startswith("opencv:")
+                or self.camera.startswith("ros:")):
+            raise ConfigError(f"camera: expected 'rig', 'opencv:DEVICE' or "
+                              f"'ros:ws://HOST:PORT/TOPIC', got {self.camera!r}")
+        if self.camera.startswith("ros:"):
+            ros_camera(self.camera)
+        if self.camera_ros_version not in (1, 2):
+            raise ConfigError(f"camera_ros_version: expected 1 or 2, got "
+                              f"{self.camera_ros_version!r}")
         check_real("camera_stale_s", self.camera_stale_s, low=0.0, low_open=True)
         check_real("stale_command_periods", self.stale_command_periods, low=1.0, high=20.0)
         if self.guard is not None and not isinstance(self.guard, GuardConfig):
@@ -81,11 +94,39 @@ class EgmConfig(LinkConfig):
                               f"{type(self.guard).__name__}")
 
 
-def _camera_source(spec: str, rig: RigChannel) -> Any:
-    from .camera import OpenCVCamera, RigCamera
+def ros_camera(spec: str) -> tuple[str, str]:
+    """``(rosbridge url, topic)`` of a ``"ros:ws://HOST:PORT/TOPIC"`` camera.
 
+    Raises:
+        ConfigError: unless it has a ``ws://``/``wss://`` address with a port and a topic.
+    """
+    from urllib.parse import urlsplit
+
+    from .ros import check_url
+
+    parts = urlsplit(spec.removeprefix("ros:"))
+    topic = parts.path
+    if len(topic) < 2 or parts.query or parts.fragment:
+        raise ConfigError(f"camera: expected 'ros:ws://HOST:PORT/TOPIC' (e.g. "
+                          f"'ros:ws://127.0.0.1:9090/camera/image_raw'), got {spec!r}")
+    url = f"{parts.scheme}://{parts.netloc}"
+    try:
+        check_url(url)
+    except ConfigError as exc:
+        raise ConfigError(f"camera: {exc} (in {spec!r})") from None
+    return url, topic
+
+
+def _camera_source(config: EgmConfig, rig: RigChannel) -> Any:
+    from .camera import OpenCVCamera, RigCamera, RosImageCamera
+
+    spec = config.camera
     if spec == "rig":
         return RigCamera(rig)
+    if spec.startswith("ros:"):
+        url, topic = ros_camera(spec)
+        return RosImageCamera(url, topic, config.camera_ros_version,
+                              timeout_s=config.connect_timeout_s)
     device = spec.split(":", 1)[1]
     return OpenCVCamera(int(device) if device.isdigit() else device)
 
@@ -193,7 +234,7 @@ class ABBEgmWorld(HardwareWorld):
             if not first["running"]:
                 raise BackendError(f"{self.name}: the controller reports EGM not running "
                                    "(mciState/rapidExecState): start the RAPID program")
-            self._camera = _camera_source(cfg.camera, self.rig)
+            self._camera = _camera_source(cfg, self.rig)
         except BaseException:
             self._disconnect()
             raise

@@ -94,8 +94,6 @@ class _ABBRobot:
         self.dim = 7  # qd (6) [rad/s], grip (-1 open, 1 close)
         self.grip = -1.0
         self.state: Any = None
-        self._renderer: Any = None
-        self._option: Any = None
 
     def reset(self, seed: int, options: dict[str, Any]) -> None:
         opts = {k: tuple(v) if isinstance(v, list) else v for k, v in options.items()}
@@ -107,23 +105,13 @@ class _ABBRobot:
         self.state = self.world.apply(np.concatenate([u, [self.grip]]))
 
     def camera_frame(self) -> np.ndarray:
-        """The centre camera as a camera sees it: RGB, without MuJoCo's site markers.
+        """The centre camera as a camera sees it: RGB at the world's image size.
 
-        The simulation's own ``camera_image`` draws the sites (a grey marker at the
-        tool point covers the image centre); a real camera does not see them.
+        The scene keeps its bookkeeping sites out of the drawn groups, so the world's own
+        :meth:`~bsc_gym.envs.abb_inspection.world_mujoco.ABBWorld.camera_image` has no
+        markers a real camera would not see.
         """
-        import mujoco
-
-        from ...envs.abb_inspection.world_mujoco import IMAGE_WH
-
-        if self._renderer is None:
-            w, h = IMAGE_WH
-            self._renderer = mujoco.Renderer(self.world.model, height=h, width=w)
-            self._option = mujoco.MjvOption()
-            self._option.sitegroup[:] = 0
-        self._renderer.update_scene(self.world.data, camera="center",
-                                    scene_option=self._option)
-        return np.ascontiguousarray(self._renderer.render())
+        return np.ascontiguousarray(self.world.camera_image())
 
     def scene(self) -> dict[str, Any]:
         s = self.state.sensors
