@@ -1,4 +1,8 @@
-"""Fan runs out through joblib: loky processes locally, Dask or Ray on a cluster.
+"""Fan runs out: loky processes locally (joblib), Dask or Ray tasks on a cluster.
+
+Dask and Ray runs are submitted as the cluster's own tasks (its client, ``ray.remote``),
+so they run on its workers whatever its size; joblib's backends for them run the tasks in
+the submitting process when there is one worker thread (or one job).
 
 Local worker processes (loky) exit when the process that submitted their task dies
 (``kill -9`` included): a worker's first task starts a daemon thread that polls its
@@ -19,7 +23,7 @@ from __future__ import annotations
 import os
 import threading
 import time
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable
 from typing import Any
 
 from joblib import Parallel, delayed, parallel_config
@@ -199,65 +203,92 @@ def run_all(specs: Iterable[RunSpec], store: ResultStore, *, backend: str = "lok
         bar.close()
         return len(todo)
     jobs = n_jobs if n_jobs is not None else 2
-    parent = os.getpid() if backend == "loky" else None
     code = code_digest()
-    streaming = backend != "ray"  # joblib's ray backend returns lists only
-    with _backend(backend, address):
-        results: Iterator[Any] | list[Any] = Parallel(
-            n_jobs=jobs, return_as="generator_unordered" if streaming else "list")(
-            delayed(_run_and_store)(spec, root, parent, code) for spec in todo)
-        for _ in results:
-            bar.update(1)
-    bar.close()
+    try:
+        if backend == "dask":
+            _run_on_dask(todo, root, code, address, jobs, bar)
+        elif backend == "ray":
+            _run_on_ray(todo, root, code, address, jobs, bar)
+        else:
+            with parallel_config(backend="loky"):
+                for _ in Parallel(n_jobs=jobs, return_as="generator_unordered")(
+                        delayed(_run_and_store)(spec, root, os.getpid(), code)
+                        for spec in todo):
+                    bar.update(1)
+    finally:
+        bar.close()
     return len(todo)
 
 
-class _backend:
-    """Context manager selecting joblib's backend (and connecting to a cluster)."""
+def _run_on_dask(todo: list[RunSpec], root: str, code: str, address: str | None, jobs: int,
+                 bar: Any) -> None:
+    """Every run of ``todo`` as a task of a Dask cluster.
 
-    def __init__(self, name: str, address: str | None) -> None:
-        self.name, self.address = name, address
-        self._client: Any = None
-        self._config: Any = None
+    The cluster at ``address``, else a local one of ``jobs`` single-threaded worker
+    processes on 127.0.0.1, closed after.
 
-    def __enter__(self) -> _backend:
-        if self.name == "dask":
-            try:
-                from dask.distributed import Client
-            except ImportError as exc:
-                raise ImportError("backend 'dask' needs: pip install 'bsc_gym[dist]'") from exc
-            self._client = Client(self.address) if self.address else Client(
-                processes=True, n_workers=2, threads_per_worker=1, host="127.0.0.1",
-                dashboard_address=None)
-            self._config = parallel_config(backend="dask")
-        elif self.name == "ray":
-            try:
-                import ray
-                from ray.util.joblib import register_ray
-            except ImportError as exc:
-                raise ImportError("backend 'ray' needs: pip install 'bsc_gym[dist]'") from exc
-            if not ray.is_initialized():
-                if self.address:
-                    ray.init(address=self.address)
-                else:
-                    # A local instance on loopback only. Ray replaces 127.0.0.1 by the
-                    # machine's address unless told it runs without a cluster; the flag is
-                    # module state of ray's (private) constants, read at init.
-                    import ray._private.ray_constants as ray_constants
+    Submitted through the cluster's client, not joblib's Dask backend: that one runs the
+    tasks in this process when the cluster has a single worker thread (or ``jobs`` is 1).
+    On the first failure the runs not yet finished are cancelled and the failure raised.
+    """
+    try:
+        from dask.distributed import Client, as_completed
+    except ImportError as exc:
+        raise ImportError("backend 'dask' needs: pip install 'bsc_gym[dist]'") from exc
+    client = Client(address) if address else Client(
+        processes=True, n_workers=jobs, threads_per_worker=1, host="127.0.0.1",
+        dashboard_address=None)
+    futures = [client.submit(_run_and_store, spec, root, None, code, pure=False)
+               for spec in todo]
+    try:
+        for future in as_completed(futures):
+            future.result()
+            bar.update(1)
+    except BaseException:
+        client.cancel(futures)
+        raise
+    finally:
+        client.close()
 
-                    ray_constants.ENABLE_RAY_CLUSTER = False
-                    ray.init(num_cpus=2, include_dashboard=False)
-            register_ray()
-            self._config = parallel_config(backend="ray")
+
+def _run_on_ray(todo: list[RunSpec], root: str, code: str, address: str | None, jobs: int,
+                bar: Any) -> None:
+    """Every run of ``todo`` as a Ray task (one CPU each).
+
+    On the cluster at ``address``, else on a local instance of ``jobs`` CPUs bound to
+    127.0.0.1 (left running, as ``ray.init`` does, for the next call in this process).
+
+    Submitted as Ray tasks, not through joblib's Ray backend: that one runs the tasks in
+    this process for ``jobs`` = 1 and refuses a pool larger than the cluster. Results
+    stream as they finish; on the first failure the rest are cancelled and it is raised
+    (a ``RayTaskError`` that is also an instance of the task's own exception class).
+    """
+    try:
+        import ray
+    except ImportError as exc:
+        raise ImportError("backend 'ray' needs: pip install 'bsc_gym[dist]'") from exc
+    if not ray.is_initialized():
+        if address:
+            ray.init(address=address)
         else:
-            self._config = parallel_config(backend=self.name)
-        self._config.__enter__()
-        return self
+            # A local instance on loopback only. Ray replaces 127.0.0.1 by the machine's
+            # address unless told it runs without a cluster; the flag is module state of
+            # ray's (private) constants, read at init.
+            import ray._private.ray_constants as ray_constants
 
-    def __exit__(self, *exc: Any) -> None:
-        self._config.__exit__(*exc)
-        if self._client is not None:
-            self._client.close()
+            ray_constants.ENABLE_RAY_CLUSTER = False
+            ray.init(num_cpus=jobs, include_dashboard=False)
+    task = ray.remote(num_cpus=1)(_run_and_store)
+    waiting = [task.remote(spec, root, None, code) for spec in todo]
+    try:
+        while waiting:
+            done, waiting = ray.wait(waiting, num_returns=1)
+            ray.get(done[0])
+            bar.update(1)
+    except BaseException:
+        for ref in waiting:
+            ray.cancel(ref)
+        raise
 
 
 def _progress(total: int, enabled: bool) -> Any:

@@ -149,6 +149,20 @@ def test_dask_backend_on_a_local_cluster(tmp_path):
     assert sorted(store.load()["seed"]) == [100, 101, 102]
 
 
+def test_dask_backend_without_an_address_starts_and_stops_a_local_cluster(tmp_path):
+    pytest.importorskip("dask.distributed")
+    import psutil
+
+    before = {p.pid for p in psutil.Process().children(recursive=True)}
+    store = ResultStore(tmp_path)
+    assert run_all(specs(2), store, backend="dask", n_jobs=1, progress=False) == 2
+    assert sorted(store.load()["seed"]) == [100, 101]
+    deadline = time.monotonic() + 10.0
+    while {p.pid for p in psutil.Process().children(recursive=True)} - before:
+        assert time.monotonic() < deadline, "the local cluster's workers outlived the run"
+        time.sleep(0.1)
+
+
 def test_ray_backend_local(tmp_path):
     ray = pytest.importorskip("ray")
     try:
@@ -240,8 +254,9 @@ def test_dask_workers_with_other_code_than_the_parent_refuse_its_runs(tmp_path, 
     from bsc_gym.benchmark import identity
     from bsc_gym.benchmark.runner import CodeMismatchError
 
-    # two workers: with one worker thread joblib runs the tasks in the parent itself
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
+    # one worker thread (joblib's Dask backend would run the task here, in the parent,
+    # where the digests agree): the run goes to the worker all the same
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1",
                                   dashboard_address=None, processes=True) as cluster:
         monkeypatch.setattr(identity, "_code", ["0" * 64])  # the parent's "other" code
         store = ResultStore(tmp_path)
@@ -249,3 +264,25 @@ def test_dask_workers_with_other_code_than_the_parent_refuse_its_runs(tmp_path, 
             run_all(specs(1), store, backend="dask", address=cluster.scheduler_address,
                     progress=False)
     assert not list(tmp_path.rglob("*.parquet"))
+
+
+def test_ray_runs_go_to_its_workers_with_one_job_and_one_cpu(tmp_path, monkeypatch):
+    """One job on a one-CPU instance (joblib's Ray backend would run it in the parent):
+    the task runs in a Ray worker, seen by its code digest differing from the parent's
+    patched one; and a normal run after it stores its rows."""
+    ray = pytest.importorskip("ray")
+    from bsc_gym.benchmark import identity
+    from bsc_gym.benchmark.runner import CodeMismatchError
+
+    try:
+        ray.shutdown()
+        store = ResultStore(tmp_path)
+        with monkeypatch.context() as patch:
+            patch.setattr(identity, "_code", ["0" * 64])
+            with pytest.raises(CodeMismatchError, match="not the code of the process"):
+                run_all(specs(1), store, backend="ray", n_jobs=1, progress=False)
+        assert not list(tmp_path.rglob("*.parquet"))
+        assert ray.cluster_resources().get("CPU") == 1
+        assert run_all(specs(1), store, backend="ray", n_jobs=1, progress=False) == 1
+    finally:
+        ray.shutdown()
