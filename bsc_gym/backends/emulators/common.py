@@ -372,6 +372,19 @@ class RealTimeRig:
                 self.log.write("fault", t, fault="disconnect", clients=n)
             self.publish()
 
+    def announce(self, out: TextIO | None, address: str, task: str, *details: str,
+                 **ports: Any) -> None:
+        """Announce the emulator is ready: logged, then printed.
+
+        Logs ``listening`` (``ports``, ``task``, time scale, watchdog), then prints the
+        ready line ``listening on ADDRESS`` and any ``details`` lines to ``out`` (stdout).
+        """
+        self.log.write("listening", self.t, **ports, task=task, time_scale=self.time_scale,
+                       watchdog_s=self.watchdog_s)
+        stream = out if out is not None else sys.stdout
+        for line in (f"listening on {address}", *details):
+            print(line, file=stream, flush=True)
+
     async def serve_until(self, stop: asyncio.Event | None, ready: Callable[[], None]) -> None:
         """Run the clock until ``stop`` is set (or SIGINT/SIGTERM); ``ready()`` first."""
         import signal

@@ -307,12 +307,9 @@ class EgmEmulator(RealTimeRig):
         sender = asyncio.create_task(self._egm_sender())
 
         def ready() -> None:
-            self.log.write("listening", self.t, rig=self.port, egm=self.port,
-                           task=self.config.task, time_scale=self.config.time_scale,
-                           watchdog_s=self.config.watchdog_s)
-            stream = out if out is not None else sys.stdout
-            print(f"listening on {HOST}:{self.port}", file=stream, flush=True)
-            print(f"rig channel tcp {self.port}, EGM udp {self.port}", file=stream, flush=True)
+            self.announce(out, f"{HOST}:{self.port}", self.config.task,
+                          f"rig channel tcp {self.port}, EGM udp {self.port}",
+                          rig=self.port, egm=self.port)
 
         try:
             await self.serve_until(stop, ready)

@@ -372,14 +372,9 @@ class RosbridgeEmulator(RealTimeRig):
                          max_size=2**22) as server:
             self.port = int(server.sockets[0].getsockname()[1])
 
-            def ready() -> None:
-                self.log.write("listening", self.t, url=f"ws://{HOST}:{self.port}",
-                               task=self.config.task, time_scale=self.config.time_scale,
-                               watchdog_s=self.config.watchdog_s)
-                stream = out if out is not None else sys.stdout
-                print(f"listening on ws://{HOST}:{self.port}", file=stream, flush=True)
-
-            await self.serve_until(stop, ready)
+            url = f"ws://{HOST}:{self.port}"
+            await self.serve_until(
+                stop, lambda: self.announce(out, url, self.config.task, url=url))
 
 
 # ---------------------------------------------------------------- command line

@@ -447,13 +447,10 @@ class RtdeEmulator(RealTimeRig):
         rig_server = await asyncio.start_server(self._rig_handler, sock=rig)
 
         def ready() -> None:
-            self.log.write("listening", self.t, rtde=self.port, netft=self.port,
-                           rig=self.port + 1, task=self.config.task,
-                           time_scale=self.config.time_scale, watchdog_s=self.config.watchdog_s)
-            stream = out if out is not None else sys.stdout
-            print(f"listening on {HOST}:{self.port}", file=stream, flush=True)
-            print(f"RTDE tcp {self.port}, Net F/T udp {self.port}, rig channel tcp "
-                  f"{self.port + 1}", file=stream, flush=True)
+            self.announce(out, f"{HOST}:{self.port}", self.config.task,
+                          f"RTDE tcp {self.port}, Net F/T udp {self.port}, rig channel tcp "
+                          f"{self.port + 1}", rtde=self.port, netft=self.port,
+                          rig=self.port + 1)
 
         try:
             await self.serve_until(stop, ready)
