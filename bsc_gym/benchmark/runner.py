@@ -278,7 +278,7 @@ def _run_on_ray(todo: list[RunSpec], root: str, code: str, address: str | None, 
 
             ray_constants.ENABLE_RAY_CLUSTER = False
             ray.init(num_cpus=jobs, include_dashboard=False)
-    task = ray.remote(num_cpus=1)(_run_and_store)
+    task: Any = ray.remote(num_cpus=1)(_run_and_store)  # (ray's stubs count no defaults)
     waiting = [task.remote(spec, root, None, code) for spec in todo]
     try:
         while waiting:

@@ -199,10 +199,27 @@ class World(Protocol):
             :data:`KINEMATICS`, :data:`SOIL`, :data:`SCENE`).
     """
 
-    dofs: DofSet
-    dt: float
-    sensors: Mapping[str, SensorSpec]
-    capabilities: frozenset[str]
+    # read-only members (properties): a world may declare them as plain attributes of
+    # narrower types (a dict of sensors, a float dt)
+    @property
+    def dofs(self) -> DofSet:
+        """The controlled DOF and their normalization."""
+        ...
+
+    @property
+    def dt(self) -> float:
+        """Control period [s]."""
+        ...
+
+    @property
+    def sensors(self) -> Mapping[str, SensorSpec]:
+        """The sensors it reports in ``State.sensors``."""
+        ...
+
+    @property
+    def capabilities(self) -> frozenset[str]:
+        """The optional features it offers."""
+        ...
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> State:
         """Bring the world to its start state."""
@@ -224,8 +241,8 @@ def require(world: Any, who: str, *, sensors: Sequence[str] = (),
     Raises:
         MissingCapabilityError: naming ``who`` and what the world lacks.
     """
-    have_s = getattr(world, "sensors", {})
-    have_c = getattr(world, "capabilities", frozenset())
+    have_s: Mapping[str, Any] = getattr(world, "sensors", {})
+    have_c: frozenset[str] = getattr(world, "capabilities", frozenset())
     missing_s = [s for s in sensors if s not in have_s]
     missing_c = [c for c in capabilities if c not in have_c]
     if missing_s or missing_c:
@@ -261,12 +278,37 @@ class Task(Protocol):
         required_capabilities: world capabilities it uses.
     """
 
-    action_space: gym.spaces.Box
-    observation_space: gym.spaces.Space
-    observation_structure: Mapping[str, Any]
-    reset_options: tuple[str, ...]
-    required_sensors: tuple[str, ...]
-    required_capabilities: tuple[str, ...]
+    # read-only members (properties): a task may declare them as plain attributes of
+    # narrower types (a float32 Box, a dict of slices)
+    @property
+    def action_space(self) -> gym.spaces.Box:
+        """The operator device's axes."""
+        ...
+
+    @property
+    def observation_space(self) -> gym.spaces.Space:
+        """What an operator could perceive."""
+        ...
+
+    @property
+    def observation_structure(self) -> Mapping[str, Any]:
+        """Named slices of the observation."""
+        ...
+
+    @property
+    def reset_options(self) -> tuple[str, ...]:
+        """The ``reset(options=...)`` keys it accepts."""
+        ...
+
+    @property
+    def required_sensors(self) -> tuple[str, ...]:
+        """World sensors it reads."""
+        ...
+
+    @property
+    def required_capabilities(self) -> tuple[str, ...]:
+        """World capabilities it uses."""
+        ...
 
     def bind(self, world: World) -> None:
         """Take what it needs from the world once (geometry, DOF normalization)."""
@@ -300,8 +342,8 @@ class Task(Protocol):
         """Task-specific ``info`` entries beyond :data:`INFO_KEYS` (may be empty)."""
         ...
 
-    def plan(self, **kwargs: Any) -> Plan:
-        """The ground-truth task structure: for human models only."""
+    def plan(self, *args: Any, **kwargs: Any) -> Plan:
+        """The ground-truth task structure: for human models only (task-specific arguments)."""
         ...
 
 
@@ -384,6 +426,8 @@ class ActionCheck:
         self._fast = len(space.shape) == 1 and space.shape[0] <= _SCALAR_SIZE
         # the common bounds of every axis, when they share them (else no shortcut)
         self._shared = self._fast and len(set(self._bounds)) == 1
+        self._lo: float
+        self._hi: float
         self._lo, self._hi = self._bounds[0] if self._shared else (math.inf, -math.inf)
 
     def __call__(self, action: Any) -> tuple[FloatArray, int]:
@@ -565,7 +609,7 @@ class TaskEnv(gym.Env):
             raise EnvStateError(f"{self._name()}: call reset() (successfully) before step()")
         check = self._check
         if check.space is not self.action_space:  # replaced after construction
-            check = self._check = ActionCheck(self.action_space)
+            check = self._check = ActionCheck(self.action_space)  # type: ignore[arg-type]
         command, clipped = check(action)
         state = self._state = self.world.apply(command)
         task = self.task

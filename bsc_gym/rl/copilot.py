@@ -131,8 +131,9 @@ class CopilotAssist(gym.Wrapper, gym.utils.RecordConstructorArgs):
         gym.Wrapper.__init__(self, env)
         self.kind = kind
         self.args = check_kind(kind)
-        self.policy = RandomCopilot(env.action_space.shape[0]) if policy == "random" \
-            else load_policy(policy)
+        shape = env.action_space.shape
+        assert shape is not None  # a Box (check_kind's envs)
+        self.policy = RandomCopilot(shape[0]) if policy == "random" else load_policy(policy)
         self._obs: Any = None
 
     def reset(self, **kwargs: Any) -> Any:

@@ -526,6 +526,7 @@ class BSCController:
                 self._frozen = (pred, xi)
                 self._swai.reset()
                 if visited is None and learner is not None:
+                    assert scores is not None  # computed whenever a learner reads it
                     self._track_leg(float(scores[self._last]), has_input, pred)
                 return u_b, self._diagnostics(pred, w, u_auto, visited, adjusted, False)
         if scores is not None:

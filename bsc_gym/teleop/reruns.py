@@ -193,7 +193,7 @@ def simulate(spec: Any, *, label: str | None = None, max_steps: int | None = Non
                           f"(run from the folder the benchmark ran in, or keep its OUT)")
     env = make_env(spec)
     try:
-        dt = float(env.unwrapped.dt)
+        dt = float(env.unwrapped.dt)  # type: ignore[attr-defined]
         interface = spec.condition if spec.condition in INTERFACE_CONDITIONS else None
         operator = spec.operator.build(dt, interface) if interface else spec.operator.build(dt)
         run = run_operator(env, operator, cycles=spec.cycles, seed=spec.seed,

@@ -199,6 +199,7 @@ def render_episodes(episodes: list[Episode], out: str | Path, *, width: int = 48
             for p, f in zip(panes, fresh, strict=True):
                 p.draw(f)
             pixels = pg.surfarray.array3d(screen).swapaxes(0, 1)
+            assert writer is not None  # started before the first frame
             writer.send(np.ascontiguousarray(pixels, dtype=np.uint8).tobytes())
             frames += 1
             t = max(float(p.info.get("t", 0.0)) for p in panes)

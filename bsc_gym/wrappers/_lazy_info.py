@@ -28,7 +28,7 @@ class _Pending:
 PENDING: Any = _Pending()
 
 
-class LazyInfo(dict):  # type: ignore[type-arg]
+class LazyInfo(dict):
     """A ``dict`` whose :data:`PENDING` entries ``fill()`` computes on the first read.
 
     Args:
@@ -89,7 +89,7 @@ class LazyInfo(dict):  # type: ignore[type-arg]
     def __ne__(self, other: object) -> bool:
         return dict.__ne__(self._filled(), other)
 
-    __hash__ = None  # type: ignore[assignment]
+    __hash__ = None
 
     def __or__(self, other: Any) -> Any:
         return dict.__or__(self._filled(), other)

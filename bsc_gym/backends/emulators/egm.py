@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import functools
 import json
 import math
 import socket
@@ -184,7 +185,7 @@ class EgmEmulator(RealTimeRig):
             out = self.frozen[0] if self.frozen is not None else self._egm_message(self.nan_now())
             if self.dropped():
                 continue
-            self.later(lambda o=out, a=self.target: self._udp.sendto(o, a))
+            self.later(functools.partial(self._udp.sendto, out, self.target))
 
     # ------------------------------------------------------------ rig channel
     async def _rig_handler(self, reader: asyncio.StreamReader,
@@ -272,7 +273,7 @@ class EgmEmulator(RealTimeRig):
             self._egm_out = self._egm_message(self.nan_now())
         for writer in list(self.rig_writers):
             for line in lines:
-                self.later(lambda w=writer, b=line: w.write(b))
+                self.later(functools.partial(writer.write, line))
         if self.target is not None and self._udp is not None and not self.dropped():
             out = self._egm_out
             self.later(lambda: self._udp.sendto(out, self.target))

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import functools
 import math
 import socket
 import struct
@@ -390,12 +391,12 @@ class RtdeEmulator(RealTimeRig):
             ft, outputs, scene = self._encode(self.nan_now())
         for writer in list(self.rig_writers):
             if scene is not None:
-                self.later(lambda w=writer: w.write(scene))
+                self.later(functools.partial(writer.write, scene))
         if self._udp is not None:
             for addr, left in list(self.ft_targets.items()):
                 if self.dropped():
                     continue
-                self.later(lambda a=addr: self._udp.sendto(ft, a))
+                self.later(functools.partial(self._udp.sendto, ft, addr))
                 if left > 0:
                     if left == 1:
                         del self.ft_targets[addr]
@@ -404,7 +405,7 @@ class RtdeEmulator(RealTimeRig):
         for client in list(self.clients):
             if client.started and client.output is not None and not self.dropped():
                 package = client.output.encode(outputs)
-                self.later(lambda w=client.writer, p=package: w.write(p))
+                self.later(functools.partial(client.writer.write, package))
 
     def _encode(self, nan: bool) -> tuple[bytes, list[Any], bytes | None]:
         import json
@@ -446,11 +447,13 @@ class RtdeEmulator(RealTimeRig):
         server = await asyncio.start_server(self._rtde_handler, sock=tcp)
         rig_server = await asyncio.start_server(self._rig_handler, sock=rig)
 
+        port = self.port
+        assert port is not None  # bound above
+
         def ready() -> None:
-            self.announce(out, f"{HOST}:{self.port}", self.config.task,
-                          f"RTDE tcp {self.port}, Net F/T udp {self.port}, rig channel tcp "
-                          f"{self.port + 1}", rtde=self.port, netft=self.port,
-                          rig=self.port + 1)
+            self.announce(out, f"{HOST}:{port}", self.config.task,
+                          f"RTDE tcp {port}, Net F/T udp {port}, rig channel tcp {port + 1}",
+                          rtde=port, netft=port, rig=port + 1)
 
         try:
             await self.serve_until(stop, ready)

@@ -420,7 +420,7 @@ def calibration_people(size: Size) -> list[tuple[int, int, int]]:
     if per > CALIBRATION_PER_POPULATION:
         raise ValueError(f"calibration_operators: at most {CALIBRATION_PER_POPULATION} per "
                          f"calibration population, got {size.calibration_operators}")
-    out = []
+    out: list[tuple[int, int, int]] = []
     for i in range(per):
         for k, pop in enumerate(pops):
             if len(out) < size.calibration_operators:

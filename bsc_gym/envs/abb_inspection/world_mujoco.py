@@ -235,7 +235,6 @@ def check_objects(objects: Any) -> tuple[str, ...]:
                          f"{known}, got {objects!r}")
     names = tuple(objects)
     check_int("len(objects)", len(names), low=1, high=len(OBJECTS))
-    known = {o.name for o in OBJECTS}
-    if len(set(names)) != len(names) or not set(names) <= known:
-        raise ValueError(f"objects: expected distinct names from {sorted(known)}, got {names}")
+    if len(set(names)) != len(names) or not set(names) <= set(known):
+        raise ValueError(f"objects: expected distinct names from {known}, got {names}")
     return names

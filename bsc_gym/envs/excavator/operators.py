@@ -11,11 +11,12 @@ the skilled workspace operator through motor filters; needs the ``rl`` extra).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from ...human_models.motor import REDDY_LAGGY_P, REDDY_NOISY_P, Laggy, Noisy
+from ...human_models.motor import REDDY_LAGGY_P, REDDY_NOISY_P, Laggy, MotorFilter, Noisy
 from ...human_models.operator import ObservationLayout
 from .task import OBSERVATION_STRUCTURE as _OBS
 
@@ -24,7 +25,8 @@ FAMILIES = ("workspace", "plan-following", "surrogate")
 #: 2018's degradations (:mod:`bsc_gym.human_models.degraded`): ``laggy`` repeats its last
 #: command with p = 0.8, ``noisy`` gives a random one with p = 0.3 (the same values as
 #: the plan-following presets and the surrogates).
-REDDY_PILOTS = {"laggy": lambda: Laggy(REDDY_LAGGY_P), "noisy": lambda: Noisy(REDDY_NOISY_P)}
+REDDY_PILOTS: dict[str, Callable[[], MotorFilter]] = {
+    "laggy": lambda: Laggy(REDDY_LAGGY_P), "noisy": lambda: Noisy(REDDY_NOISY_P)}
 
 #: Where the scripted operators read the excavator (the task's ``observation_structure``).
 #: ``rate_to_norm``: swing 1.0 rad/s over 3.2 rad, boom 0.5 over 1.8, stick 0.7 over 2.0,
