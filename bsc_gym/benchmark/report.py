@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import pathlib
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import pandas as pd
@@ -69,6 +70,66 @@ def paired_stats(per_op: pd.DataFrame, a: str, b: str, metric: str) -> dict[str,
     if len(both) < 2:
         return None
     return paired(both[a].to_numpy(), both[b].to_numpy()).as_dict()
+
+
+def trait_values(rows: pd.DataFrame, names: Sequence[str]) -> pd.DataFrame:
+    """Per ``operator_id`` of ``rows``: its traits ``names`` (from ``traits_json``).
+
+    A trait that is missing or not a number (a string, a bool, ``None``) is ``nan``.
+    """
+    first = rows.drop_duplicates("operator_id").set_index("operator_id")["traits_json"]
+    table = {name: [_number(json.loads(t).get(name)) for t in first] for name in names}
+    return pd.DataFrame(table, index=first.index)
+
+
+def _number(value: Any) -> float:
+    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) \
+        else math.nan
+
+
+def trait_lines(traits: pd.DataFrame, effects: Mapping[str, pd.Series],
+                min_pairs: int = 4, min_values: int = 3) -> list[str]:
+    """How per-operator effects vary with traits: Spearman's rho and its p (scipy).
+
+    Args:
+        traits: one row per operator (index: ``operator_id``), one column per trait.
+        effects: label -> per-operator effect (e.g. assisted - manual), same index.
+        min_pairs: fewer operators with an effect than this: no rho for that label.
+        min_values: a trait with fewer distinct values than this is left out (2 admits
+            a two-valued trait such as the number of axes moved at once).
+
+    One line per trait known for every operator and taking at least ``min_values`` values:
+    ``- trait (range lo to hi): label rho r (p p); ...`` (range to 3 significant digits,
+    p unadjusted).
+    """
+    from scipy.stats import spearmanr
+
+    lines = []
+    for trait in traits.columns:
+        cells = []
+        for label, effect in effects.items():
+            x = traits[trait].reindex(effect.index)
+            if x.isna().any() or x.nunique() < min_values:
+                continue
+            ok = effect.notna()
+            if ok.sum() < min_pairs or effect[ok].nunique() < 2:
+                continue  # too few operators, or no variation to relate
+            rho, p = spearmanr(x[ok], effect[ok])
+            cells.append(f"{label} rho {fmt(float(rho))} (p {float(p):.2g})")
+        if cells:
+            x = traits[trait]
+            lines.append(f"- {trait} (range {float(x.min()):.3g} to {float(x.max()):.3g}): "
+                         + "; ".join(cells))
+    return lines
+
+
+def effects_over(per_op: pd.DataFrame, metric: str, baseline: str,
+                 conditions: Sequence[str]) -> dict[str, pd.Series]:
+    """Per condition: each operator's ``metric`` under it minus under ``baseline``."""
+    wide = per_op.pivot(index="operator_id", columns="condition", values=metric)
+    if baseline not in wide:
+        return {}
+    return {c: wide[c] - wide[baseline] for c in conditions if c in wide}
 
 
 def fmt(x: float, digits: int = 2) -> str:

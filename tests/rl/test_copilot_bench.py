@@ -37,7 +37,7 @@ def per_run(effect_of_noise: float, n: int = 8) -> pd.DataFrame:
 
 def test_trait_lines_report_how_the_effect_follows_a_trait():
     text = "\n".join(trait_lines(bench(), per_run(10.0), "g"))
-    assert "noise (range 0.10 to 0.24)" in text
+    assert "noise (range 0.1 to 0.24)" in text
     assert text.count("rho 1.00") == len(CONDITIONS) - 1  # the effect grows with noise
     flat = "\n".join(trait_lines(bench(), per_run(0.0), "g"))
     assert "rho 1.00" not in flat  # no relation: rho is noise, not 1

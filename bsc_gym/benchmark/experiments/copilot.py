@@ -24,7 +24,6 @@ hashes the policy file), summarised in ``per_operator.csv``.
 
 from __future__ import annotations
 
-import json
 import math
 import pathlib
 from collections.abc import Callable
@@ -35,7 +34,8 @@ import pandas as pd
 
 from ...human_models.spec import OperatorSpec
 from ..protocol import COPILOT_CONDITIONS, RANDOM_COPILOT, RunSpec
-from ..report import fmt, stats_lines, write_report
+from ..report import effects_over, fmt, stats_lines, trait_values, write_report
+from ..report import trait_lines as _trait_lines
 from ..runs import Options, defaults, run_specs
 
 CONDITIONS = ("manual", "bsc", *COPILOT_CONDITIONS, RANDOM_COPILOT)
@@ -114,8 +114,7 @@ def per_run(bench: CopilotBench, rows: pd.DataFrame) -> pd.DataFrame:
         ["condition", "operator_id", "member", "seed", "traits_json"]]
     per = per.merge(first, on=["condition", "operator_id"])
     per["group"] = per["operator_id"].str.split("|").str[0]
-    for trait in bench.traits:
-        per[trait] = [_trait(t, trait) for t in per["traits_json"]]
+    per = per.join(trait_values(rows, bench.traits), on="operator_id")
     per = per.drop(columns="traits_json")
     order = {c: k for k, c in enumerate(CONDITIONS)}
     groups = {g: k for k, (g, _) in enumerate(bench.groups)}
@@ -124,41 +123,16 @@ def per_run(bench: CopilotBench, rows: pd.DataFrame) -> pd.DataFrame:
                            c.map(order) if c.name == "condition" else c).reset_index(drop=True)
 
 
-def _trait(traits_json: str, name: str) -> float:
-    value = json.loads(traits_json).get(name)
-    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) \
-        else math.nan
-
-
 def trait_lines(bench: CopilotBench, per: pd.DataFrame, group: str) -> list[str]:
     """How each assistance's effect over manual on ``bench.better`` varies with traits.
 
     Spearman's rho of the paired difference (assisted - manual) against each trait that
-    varies within the group, with its p-value (scipy), per assistance.
+    varies within the group, with its p-value (:func:`~bsc_gym.benchmark.report.trait_lines`),
+    per assistance.
     """
-    from scipy.stats import spearmanr
-
     sub = per[per["group"] == group]
-    wide = sub.pivot(index="operator_id", columns="condition", values=bench.better)
-    traits = sub.drop_duplicates("operator_id").set_index("operator_id")
-    lines = []
-    for trait in bench.traits:
-        x = traits[trait].reindex(wide.index)
-        if x.isna().any() or x.nunique() < 3:
-            continue
-        cells = []
-        for cond in CONDITIONS[1:]:
-            if cond not in wide or "manual" not in wide:
-                continue
-            d = wide[cond] - wide["manual"]
-            ok = d.notna()
-            if ok.sum() < 4:
-                continue
-            rho, p = spearmanr(x[ok], d[ok])
-            cells.append(f"{cond} rho {fmt(float(rho))} (p {float(p):.2g})")
-        if cells:
-            lines.append(f"- {trait} (range {fmt(float(x.min()))} to "
-                         f"{fmt(float(x.max()))}): " + "; ".join(cells))
+    traits = sub.drop_duplicates("operator_id").set_index("operator_id")[list(bench.traits)]
+    lines = _trait_lines(traits, effects_over(sub, bench.better, "manual", CONDITIONS[1:]))
     if not lines:
         return []
     return [f"How the effect on {bench.better} (assisted - manual) varies with the "

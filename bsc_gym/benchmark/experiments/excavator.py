@@ -261,6 +261,46 @@ def condition_table(summary: pd.DataFrame, ref: dict[str, Any]) -> list[str]:
     return lines
 
 
+#: The workspace novices' traits the reports relate the BSC effect to: those the novice
+#: population draws per person along the sensitivity study's factors
+#: (:data:`~.sensitivity.FACTORS`: axes at once, inverse-model accuracy, slips, hesitation,
+#: motor noise, reaction delay, precision). The style factor is measured instead:
+#: ``goal_to_subgoal_m``, how far the novice's own goals lay from the learned subgoals.
+NOVICE_TRAITS = ("max_axes", "model_accuracy", "swap_per_s", "wrong_direction_per_s",
+                 "hesitation_s", "motor_noise", "reaction_delay_s", "position_tol_m")
+#: The per-novice effects (assisted - manual) those traits are related to.
+TRAIT_EFFECTS = (("cycle_time_s", "cycle time"), ("sand_lb_per_min", "sand/min"))
+
+
+def novice_trait_lines(rows: pd.DataFrame, per_op: pd.DataFrame,
+                       conditions: tuple[str, ...] = ("bsc",)) -> list[str]:
+    """How the effect of each condition over manual varies with the novices' traits.
+
+    Spearman's rho (per novice) of ``condition - manual`` in cycle time and sand per
+    minute against each of :data:`NOVICE_TRAITS` and ``goal_to_subgoal_m`` (measured in
+    the novice's first assisted run, from its private goal log); every p unadjusted, with
+    the number of tests and the count chance alone would put under 0.05.
+    """
+    traits = _report.trait_values(rows, NOVICE_TRAITS)
+    assisted = rows[rows["condition"] == conditions[0]].drop_duplicates("operator_id")
+    if "goal_to_subgoal_m" in assisted:
+        traits["goal_to_subgoal_m"] = assisted.set_index("operator_id")[
+            "goal_to_subgoal_m"].reindex(traits.index)
+    effects = {f"{cond} {label}": effect for metric, label in TRAIT_EFFECTS
+               for cond, effect in _report.effects_over(per_op, metric, "manual",
+                                                        conditions).items()}
+    lines = _report.trait_lines(traits, effects, min_values=2)  # max_axes: 1 or 2 here
+    tests = sum(line.count(" rho ") for line in lines)
+    if not tests:
+        return []
+    n = int(per_op["operator_id"].nunique())
+    return [f"How the effect (assisted - manual, per novice) varies with the novices' traits "
+            f"(Spearman over {n} novices; {tests} test{'s' if tests != 1 else ''}, p "
+            f"unadjusted: chance alone puts "
+            f"about {fmt(0.05 * tests, 1)} of them under 0.05; goal_to_subgoal_m is measured "
+            "from the novice's private goal log, not drawn):", ""] + lines + [""]
+
+
 def intent_lines(rows: pd.DataFrame) -> list[str]:
     """What the assistance got right: predicted vs the operators' true goals."""
     runs = rows[rows["condition"] == "bsc"].drop_duplicates("run_id")
@@ -311,6 +351,7 @@ def seed_6_3(opts: Options) -> pathlib.Path:
                                                                           "bsc", opts)
     lines += ["", "Dissertation: cycle time -52 % (63.17 -> 32.84 s), sand per minute +213 % "
               "(1.25 -> 3.91 lb/min), 8 novices.", ""] + intent_lines(rows)
+    lines += novice_trait_lines(rows, per_op)
     lines += learning_choice(opts, model_path, per_op)
     lines += plan_following(opts)
     lines += practice_variant(opts, model_path)
@@ -543,6 +584,7 @@ def seed_6_4(opts: Options) -> pathlib.Path:
     lines += ["", "Paired, per operator (manual -> BSC; manual -> BSC/SA; BSC -> BSC/SA):", ""]
     for a, b in (("manual", "bsc"), ("manual", "bsc_sa"), ("bsc", "bsc_sa")):
         lines += [f"**{a} -> {b}**", ""] + stats_lines(per_op, a, b, opts) + [""]
+    lines += novice_trait_lines(rows, per_op, ("bsc", "bsc_sa"))
     lines += [f"![blocks]({figs[0].name})", ""]
     if len(figs) > 1:
         lines += [f"![subgoals]({figs[1].name})", ""]
