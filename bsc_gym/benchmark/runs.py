@@ -166,6 +166,8 @@ def demonstrated_model(opts: Options, name: str, env_id: str, operator: Operator
     Module-level and light on imports, so a :class:`~.pool.Pool` can run it on a worker
     while the experiment's manual runs proceed on the others.
     """
+    from .identity import env_identity
+
     def demonstrate() -> Demonstration:
         import gymnasium as gym
 
@@ -178,35 +180,92 @@ def demonstrated_model(opts: Options, name: str, env_id: str, operator: Operator
         finally:
             env.close()
 
-    return cached_model(opts, name, demonstrate, learning)[1]
+    inputs = {"env": env_identity(env_id), "env_kwargs": dict(opts.env_kwargs),
+              "operator": dataclasses.asdict(operator), "cycles": cycles, "seed": seed}
+    return cached_model(opts, name, demonstrate, learning, inputs)[1]
 
 
 def cached_model(opts: Options, name: str, demonstrate: Callable[[], Demonstration],
-                 learning: dict[str, Any]) -> tuple[Demonstration, pathlib.Path]:
+                 learning: dict[str, Any], inputs: dict[str, Any]
+                 ) -> tuple[Demonstration, pathlib.Path]:
     """The demonstration stage: ``demonstrate()`` once, learn once, both cached in ``out``.
 
     ``demo_<name>.parquet`` and ``model_<name>.json`` are written atomically; the model's
     meta records the demonstration's sha256 (:func:`~.identity.demonstration_meta`), so
     every run id over the model changes when the demonstration does. A resumed
-    experiment uses the same model.
+    experiment uses the same model, once both files verify against what made them:
+
+    - the demonstration against ``demo_<name>.identity.json``, written with it: the
+      ``inputs`` it was recorded from (what ``demonstrate`` depends on: env, operator,
+      cycles, seed, or the file it derives from) and the package's code digest, and
+      the file's sha256;
+    - the model against the ``cache_key`` in its meta: the demonstration's sha256, the
+      ``learning`` parameters and the code digest.
+
+    A file that does not verify (made by other code or from other inputs, edited, or
+    from before these records) is set aside as ``<name>.stale`` with a warning, and the
+    stage is done again.
     """
+    import json
+
     from ..shared_control import SubgoalModel, learn_subgoals
-    from .atomic import atomic_path
-    from .identity import demonstration_meta
+    from .atomic import atomic_path, atomic_write_text
+    from .identity import code_digest, demonstration_meta, file_sha256
+    from .store import set_aside
 
     opts.out.mkdir(parents=True, exist_ok=True)
     demo_path = opts.out / f"demo_{name}.parquet"
+    record_path = opts.out / f"demo_{name}.identity.json"
     model_path = opts.out / f"model_{name}.json"
+    made_by = json.loads(json.dumps({"inputs": inputs, "code_sha256": code_digest()},
+                                    sort_keys=True, default=str))
+    if demo_path.exists():
+        why = _stale_demonstration(demo_path, record_path, made_by)
+        if why is not None:
+            set_aside(demo_path, why, "recording the demonstration again", suffix="stale")
     if demo_path.exists():
         demo = Demonstration.from_parquet(demo_path)
     else:
         demo = demonstrate()
         with atomic_path(demo_path) as tmp:
             demo.to_parquet(tmp)
+        atomic_write_text(record_path, json.dumps(
+            {"made_by": made_by, "sha256": file_sha256(demo_path, "demonstration")},
+            sort_keys=True, indent=1))
+    key = json.loads(json.dumps({"demonstration_sha256": file_sha256(demo_path),
+                                 "learning": learning, "code_sha256": code_digest()},
+                                sort_keys=True, default=str))
+    if model_path.exists():
+        try:
+            stored = SubgoalModel.load_json(model_path).meta.get("cache_key")
+        except Exception as exc:  # unreadable: not this stage's model
+            stored = f"unreadable ({type(exc).__name__})"
+        if stored != key:
+            set_aside(model_path, "learned from another demonstration, with other "
+                      "parameters or by other code", "learning the model again",
+                      suffix="stale")
     if not model_path.exists():
         m = learn_subgoals(demo, **learning)
         model = SubgoalModel(m.means, m.covariances, m.counts, m.labels,
-                             {**m.meta, **demonstration_meta(demo_path)})
+                             {**m.meta, **demonstration_meta(demo_path), "cache_key": key})
         with atomic_path(model_path) as tmp:
             model.save_json(tmp)
     return demo, model_path
+
+
+def _stale_demonstration(demo_path: pathlib.Path, record_path: pathlib.Path,
+                         made_by: dict[str, Any]) -> str | None:
+    """Why the cached demonstration cannot be reused, or ``None`` if it can."""
+    import json
+
+    from .identity import file_sha256
+
+    try:
+        record = json.loads(record_path.read_text())
+    except (OSError, ValueError):
+        return f"no readable record of what made it ({record_path.name})"
+    if record.get("made_by") != made_by:
+        return "recorded by other code or from other inputs"
+    if record.get("sha256") != file_sha256(demo_path, "demonstration"):
+        return "its bytes are not those recorded"
+    return None

@@ -174,17 +174,19 @@ class ResultStore:
         return pd.concat(frames, ignore_index=True)
 
 
-def set_aside(path: pathlib.Path, reason: str, then: str) -> pathlib.Path | None:
+def set_aside(path: pathlib.Path, reason: str, then: str,
+              suffix: str = "corrupt") -> pathlib.Path | None:
     """Move a stored file that failed verification aside; one warning line says so.
 
-    The file becomes ``<name>.corrupt`` (``<name>.1.corrupt``, ... when taken), kept for
-    inspection. ``then``: what happens next, for the warning. Returns the new path, or
-    ``None`` if another process moved the file first.
+    The file becomes ``<name>.corrupt`` (``<name>.1.corrupt``, ... when taken; ``suffix``
+    names another kind, e.g. ``stale``), kept for inspection. ``then``: what happens
+    next, for the warning. Returns the new path, or ``None`` if another process moved
+    the file first.
     """
-    target = path.with_name(path.name + ".corrupt")
+    target = path.with_name(f"{path.name}.{suffix}")
     n = 1
     while target.exists():
-        target = path.with_name(f"{path.name}.{n}.corrupt")
+        target = path.with_name(f"{path.name}.{n}.{suffix}")
         n += 1
     try:
         os.replace(path, target)

@@ -367,9 +367,12 @@ def seed_6_3(opts: Options) -> pathlib.Path:
 
 def unmerged_model(opts: Options) -> pathlib.Path:
     """The skilled demonstration learned without merging (cached; after the skilled one)."""
+    from ..identity import file_sha256
+
     demo_path = opts.out / "demo_skilled.parquet"
     return cached_model(opts, "skilled_unmerged", lambda: Demonstration.from_parquet(demo_path),
-                        {**LEARNING, "merge": False})[1]
+                        {**LEARNING, "merge": False},
+                        {"copy_of": file_sha256(demo_path, "demonstration")})[1]
 
 
 def unmerged_specs(opts: Options, unmerged: pathlib.Path) -> list[RunSpec]:

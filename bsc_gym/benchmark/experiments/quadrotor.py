@@ -61,8 +61,12 @@ def quad_plan() -> Plan:
 
 def handheld_model(opts: Options) -> tuple[Demonstration, pathlib.Path]:
     """The hand-held demonstration and the subgoals learned from it (cached in ``out``)."""
+    from ..identity import env_identity
+
+    seed = opts.seed_base + 900
     return cached_model(opts, "handheld", lambda: handheld_demonstration(
-        quad_plan(), laps=DEMO_LAPS, seed=opts.seed_base + 900), LEARNING)
+        quad_plan(), laps=DEMO_LAPS, seed=seed), LEARNING,
+        {"env": env_identity(ENV_ID), "laps": DEMO_LAPS, "seed": seed})
 
 
 def arrivals(demo: Demonstration) -> list[tuple[str, float]]:
