@@ -116,11 +116,39 @@ def trait_lines(traits: pd.DataFrame, effects: Mapping[str, pd.Series],
                 continue  # too few operators, or no variation to relate
             rho, p = spearmanr(x[ok], effect[ok])
             cells.append(f"{label} rho {fmt(float(rho))} (p {float(p):.2g})")
-        if cells:
-            x = traits[trait]
+        if cells:  # the range over the operators related (not every row of ``traits``)
+            related = pd.Index([]).union([i for e in effects.values() for i in e.index])
+            x = traits[trait].reindex(related)
             lines.append(f"- {trait} (range {float(x.min()):.3g} to {float(x.max()):.3g}): "
                          + "; ".join(cells))
     return lines
+
+
+def trait_section(traits: pd.DataFrame, per_op: pd.DataFrame,
+                  metrics: Sequence[tuple[str, str]], baseline: str, conditions: Sequence[str],
+                  *, who: str, note: str = "", min_values: int = 2) -> list[str]:
+    """A report's paragraph: how each condition's effect varies with the operators' traits.
+
+    :func:`trait_lines` of every ``(metric, label)`` effect (condition - ``baseline``,
+    per operator), with the number of tests and the count chance alone would put under
+    p 0.05.
+
+    ``traits``: one row per operator of ``per_op`` (index: its ``operator_id``);
+    ``who``: what the operators are called (``"novices"``); ``note``: a last remark for
+    the header (e.g. which columns are measured, not drawn). Empty when no trait varies.
+    """
+    effects = {f"{cond} {label}": effect for metric, label in metrics
+               for cond, effect in effects_over(per_op, metric, baseline, conditions).items()}
+    lines = trait_lines(traits, effects, min_values=min_values)
+    tests = sum(line.count(" rho ") for line in lines)
+    if not tests:
+        return []
+    n = int(per_op["operator_id"].nunique())
+    return [f"How the effect ({' / '.join(conditions)} - {baseline}, per operator) varies "
+            f"with the {who}' traits (Spearman over {n} {who}; {tests} "
+            f"test{'s' if tests != 1 else ''}, p unadjusted: chance alone puts about "
+            f"{fmt(0.05 * tests, 1)} of them under 0.05{'; ' + note if note else ''}):", ""
+            ] + lines + [""]
 
 
 def effects_over(per_op: pd.DataFrame, metric: str, baseline: str,

@@ -61,3 +61,19 @@ def test_the_seed_6_3_report_relates_the_effect_to_the_novices_traits():
     assert "- goal_to_subgoal_m (range 0.05 to 0.12): bsc cycle time rho 1.00" in text
     assert "1 test," in text and "about 0.1 of them" in text  # sand/min does not vary
     assert "max_axes" in NOVICE_TRAITS and "hesitation_s" in NOVICE_TRAITS
+
+
+def test_a_trait_section_names_its_conditions_tests_and_chance_and_is_empty_without_traits():
+    from bsc_gym.benchmark.report import trait_section
+
+    rows, per = rows_and_per_op(effect_of=lambda i: 1.0 + i * i)
+    traits = trait_values(rows, ("delay_s", "constant"))
+    lines = trait_section(traits, per, (("cycle_time_s", "cycle"),), "manual", ("bsc",),
+                          who="pilots", note="a note")
+    assert lines[0].startswith("How the effect (bsc - manual, per operator) varies with the "
+                               "pilots' traits (Spearman over 8 pilots; 1 test, p unadjusted")
+    assert lines[0].endswith("; a note):")
+    assert lines[2].startswith("- delay_s (range 0.2 to 0.55): bsc cycle rho 1.00")
+    flat = trait_values(rows, ("constant", "style"))
+    assert trait_section(flat, per, (("cycle_time_s", "cycle"),), "manual", ("bsc",),
+                         who="pilots") == []

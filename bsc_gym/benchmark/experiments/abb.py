@@ -19,12 +19,25 @@ import pandas as pd
 from ...human_models.recording import run_operator
 from .. import plots
 from ..protocol import OperatorSpec, RunSpec, make_env
-from ..report import fmt, runs_with_metrics, size_rationale, stats_lines, write_report
+from ..report import (
+    fmt,
+    runs_with_metrics,
+    size_rationale,
+    stats_lines,
+    trait_section,
+    trait_values,
+    write_report,
+)
 from ..runs import Options, defaults, env_of, run_specs
 
 ENV_ID = "bsc/ABBTrophyInspection-v0"
 CONDITIONS = ("gamepad", "vision")
 SCENES = {1: ("ball",), 2: ("ball", "cube"), 3: ("ball", "cube", "can")}
+#: The novices' traits the report relates the vision effect to (those drawn per novice).
+OPERATOR_TRAITS = ("motor_noise", "reaction_delay_s", "speed", "position_sd_m",
+                   "rotation_gain", "start_tol", "stop_tol")
+#: The per-novice effects (vision - game controller) related to them.
+TRAIT_EFFECTS = (("time_to_grasp_s", "time to grasp"), ("centring_error_rms", "centring error"))
 METRICS = (("time_to_grasp_s", "time to grasp [s]"),
            ("centring_error_rms", "centring error RMS"),
            ("path_error_mm", "path error [mm]"),
@@ -91,7 +104,8 @@ def abb_inspection(opts: Options) -> pathlib.Path:
     """Skilled and novice operators, game controller vs vision shared control, 1-3 objects."""
     opts = defaults(opts, 6, 1)
     specs = specs_for(opts)
-    runs = per_run(run_specs(opts, specs))
+    rows = run_specs(opts, specs)
+    runs = per_run(rows)
     runs.to_csv(opts.out / "per_run.csv", index=False)
     table = []
     for group in ("skilled", "novice"):
@@ -126,6 +140,13 @@ def abb_inspection(opts: Options) -> pathlib.Path:
         lines += ["", f"Paired, {group}, all object counts (game controller -> vision "
                   "shared control):", ""]
         lines += stats_lines(per_op, "gamepad", "vision", METRICS[:3], record=opts, scope=group)
+        if group == "novice":  # per novice: its mean over the object counts it saw
+            cols = [c for c, _ in TRAIT_EFFECTS]
+            novices = sub.groupby(["operator_id", "condition"], as_index=False)[cols].mean()
+            lines += [""] + trait_section(trait_values(rows, OPERATOR_TRAITS), novices,
+                                          TRAIT_EFFECTS, "gamepad", ("vision",),
+                                          who="novices", note="each novice's effect "
+                                          "averaged over its object counts")
     example = next(s for s in specs if s.condition == "vision" and s.stage == "novice:3")
     fig = plots.vision_trace(trace(example), opts.out / "fig_7_21_vision.png")
     lines += ["", "Dissertation (Fig. 7.21): one operator; the automation took over the "

@@ -276,29 +276,18 @@ def novice_trait_lines(rows: pd.DataFrame, per_op: pd.DataFrame,
                        conditions: tuple[str, ...] = ("bsc",)) -> list[str]:
     """How the effect of each condition over manual varies with the novices' traits.
 
-    Spearman's rho (per novice) of ``condition - manual`` in cycle time and sand per
-    minute against each of :data:`NOVICE_TRAITS` and ``goal_to_subgoal_m`` (measured in
-    the novice's first assisted run, from its private goal log); every p unadjusted, with
-    the number of tests and the count chance alone would put under 0.05.
+    :func:`~bsc_gym.benchmark.report.trait_section` over :data:`NOVICE_TRAITS` and
+    ``goal_to_subgoal_m`` (measured in the novice's first assisted run, from its private
+    goal log), for cycle time and sand per minute.
     """
     traits = _report.trait_values(rows, NOVICE_TRAITS)
     assisted = rows[rows["condition"] == conditions[0]].drop_duplicates("operator_id")
     if "goal_to_subgoal_m" in assisted:
         traits["goal_to_subgoal_m"] = assisted.set_index("operator_id")[
             "goal_to_subgoal_m"].reindex(traits.index)
-    effects = {f"{cond} {label}": effect for metric, label in TRAIT_EFFECTS
-               for cond, effect in _report.effects_over(per_op, metric, "manual",
-                                                        conditions).items()}
-    lines = _report.trait_lines(traits, effects, min_values=2)  # max_axes: 1 or 2 here
-    tests = sum(line.count(" rho ") for line in lines)
-    if not tests:
-        return []
-    n = int(per_op["operator_id"].nunique())
-    return [f"How the effect (assisted - manual, per novice) varies with the novices' traits "
-            f"(Spearman over {n} novices; {tests} test{'s' if tests != 1 else ''}, p "
-            f"unadjusted: chance alone puts "
-            f"about {fmt(0.05 * tests, 1)} of them under 0.05; goal_to_subgoal_m is measured "
-            "from the novice's private goal log, not drawn):", ""] + lines + [""]
+    return _report.trait_section(
+        traits, per_op, TRAIT_EFFECTS, "manual", conditions, who="novices",
+        note="goal_to_subgoal_m is measured from the novice's private goal log, not drawn")
 
 
 def intent_lines(rows: pd.DataFrame) -> list[str]:

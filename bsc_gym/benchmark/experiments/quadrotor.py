@@ -25,7 +25,15 @@ from ...shared_control import BSCConfig, Demonstration, SubgoalModel, learn_subg
 from ...shared_control.learning import command_levels, mcv, normalize_commands
 from .. import plots
 from ..protocol import RunSpec
-from ..report import fmt, provenance, size_rationale, stats_lines, write_report
+from ..report import (
+    fmt,
+    provenance,
+    size_rationale,
+    stats_lines,
+    trait_section,
+    trait_values,
+    write_report,
+)
 from ..runs import Options, cached_model, defaults, env_of, population, run_specs
 from ..stats import mcnemar_exact, mean_ci
 from .copilot import CopilotBench, copilot_bench
@@ -44,6 +52,12 @@ WHOLE_TURNS = (0.0, 0.0, 1.0)
 #: Paired metrics of the benchmark: (column, label).
 METRICS = (("lap_time_s", "lap time [s]"), ("waypoint_error_m", "waypoint error [m]"),
            ("laps", "laps flown"), ("flips", "flips completed"))
+#: The novice pilots' traits the report relates the BSC effect to (those drawn per pilot).
+PILOT_TRAITS = ("motor_noise", "reaction_delay_s", "refractory_s", "wrong_direction_per_s",
+                "planner.hesitation_s", "planner.precision", "planner.overshoot_p")
+#: The per-pilot effects (BSC - manual) related to them.
+TRAIT_EFFECTS = (("lap_time_s", "lap time"), ("waypoint_error_m", "waypoint error"),
+                 ("laps", "laps"))
 #: MCV peaks count when their prominence is at least this fraction of the highest peak.
 PEAK_PROMINENCE = 0.05
 #: A peak or a level switch "marks" a waypoint within this time of its arrival [s].
@@ -294,8 +308,10 @@ def quadrotor(opts: Options) -> pathlib.Path:
     lines += ["", "Paired, per pilot (manual -> BSC; lap time over pilots with laps in both):",
               ""] + stats_lines(per_op, "manual", "bsc", METRICS, record=opts)
     lines += ["", f"Crashes, McNemar exact test: {crash.a_only} pilots crashed only manually, "
-              f"{crash.b_only} only with BSC, {crash.both} in both; p = {crash.p:.2g}.", "",
-              f"![box plots]({fig.name})", ""]
+              f"{crash.b_only} only with BSC, {crash.both} in both; p = {crash.p:.2g}.", ""]
+    lines += trait_section(trait_values(rows, PILOT_TRAITS), per_op, TRAIT_EFFECTS, "manual",
+                           ("bsc",), who="pilots")
+    lines += [f"![box plots]({fig.name})", ""]
     lines += without_flip_protection(opts, model_path)
     lines += learning_section(opts, demo, model_path)
     lines += provenance(opts, model_path, {"laps per run": opts.n_cycles,

@@ -20,12 +20,26 @@ import pandas as pd
 from ...human_models.recording import run_operator
 from .. import plots
 from ..protocol import OperatorSpec, RunSpec, make_env
-from ..report import fmt, runs_with_metrics, size_rationale, stats_lines, write_report
+from ..report import (
+    fmt,
+    runs_with_metrics,
+    size_rationale,
+    stats_lines,
+    trait_section,
+    trait_values,
+    write_report,
+)
 from ..runs import Options, defaults, env_of, run_specs
 
 ENV_ID = "bsc/UR5SurfaceTracking-v0"
 INTERFACES = ("gamepad", "isna")
 #: Per-run metrics compared (column, label); lower is better for all but the band.
+#: The novices' traits the report relates the ISNA effect to (those drawn per novice).
+OPERATOR_TRAITS = ("motor_noise", "reaction_delay_s", "speed", "position_sd_m",
+                   "force_tolerance_n", "lateral_tolerance_m", "rotation_gain")
+#: The per-novice effects (ISNA - game controller) related to them.
+TRAIT_EFFECTS = (("force_rms_error_n", "force RMS error"),
+                 ("completion_time_s", "completion time"))
 METRICS = (("force_rms_error_n", "force RMS error [N]"),
            ("within_band_pct", "time within 10 +- 1 N [%]"),
            ("lost_contacts", "contact losses"),
@@ -136,7 +150,8 @@ def ur5_surface(opts: Options) -> pathlib.Path:
     """Skilled and novice operators, ISNA joystick vs game controller, paired."""
     opts = defaults(opts, 8, 1)
     specs = specs_for(opts)
-    runs = per_run(run_specs(opts, specs))
+    rows = run_specs(opts, specs)
+    runs = per_run(rows)
     runs.to_csv(opts.out / "per_run.csv", index=False)
     summary = []
     for group in ("skilled", "novice"):
@@ -165,6 +180,9 @@ def ur5_surface(opts: Options) -> pathlib.Path:
         per_op = sub.assign(operator_id=sub["subject"])
         lines += ["", f"Paired, {group} (game controller -> ISNA):", ""]
         lines += stats_lines(per_op, "gamepad", "isna", METRICS, record=opts, scope=group)
+        if group == "novice":
+            lines += [""] + trait_section(trait_values(rows, OPERATOR_TRAITS), per_op,
+                                          TRAIT_EFFECTS, "gamepad", ("isna",), who="novices")
     lines += ["", f"Dissertation: {DISSERTATION}, one operator, no comparison interface.", ""]
     figs = []
     examples = {f"{g}, {c}": next(s for s in specs if s.stage == g and s.condition == c)
