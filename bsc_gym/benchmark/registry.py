@@ -27,8 +27,12 @@ class Experiment:
     def __call__(self, opts: Options) -> pathlib.Path:
         """Run the experiment (on one pool of workers, :mod:`.pool`); its report's path.
 
-        A pool made here is closed when the experiment ends (its workers stop).
+        A pool made here is closed when the experiment ends (its workers stop). The
+        folder's ``effects.csv`` is this run's alone: a previous one is removed first
+        (its rows are derived, and the report writes every one of them again), so rows of
+        comparisons an earlier run or version made do not linger into ``--replicate``.
         """
+        (opts.out / "effects.csv").unlink(missing_ok=True)
         if opts.pool is not None:
             return resolve(self.ref)(opts)
         opts = with_pool(opts)

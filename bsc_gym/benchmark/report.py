@@ -198,7 +198,11 @@ def stats_lines(per_op: pd.DataFrame, a: str, b: str, metrics: tuple[tuple[str, 
 
 
 def record_effects(opts: Options, rows: pd.DataFrame) -> None:
-    """Merge paired-effect rows into ``effects.csv`` (one row per comparison and metric)."""
+    """Merge paired-effect rows into ``effects.csv`` (one row per comparison and metric).
+
+    The file holds the rows of the experiment run now (:class:`~.registry.Experiment`
+    removes an earlier one); a comparison made twice keeps its last rows.
+    """
     from .atomic import atomic_write_text
 
     path = opts.out / "effects.csv"

@@ -8,7 +8,11 @@ from bsc_gym.cli import main
 def test_seed_6_3_smoke_from_the_cli(tmp_path, capsys):
     args = ["bench", "seed-6.3", "--out", str(tmp_path), "--operators", "2", "--cycles", "1",
             "--backend", "sequential", "--quiet"]
+    # an earlier run's comparison that this one does not make
+    (tmp_path / "effects.csv").write_text("scope,a,b,metric\nold,manual,bsc,gone\n")
     assert main(args) == 0
+    effects = pd.read_csv(tmp_path / "effects.csv", dtype={"scope": str})
+    assert "old" not in set(effects["scope"]) and "all" in set(effects["scope"])
     summary = pd.read_csv(tmp_path / "summary.csv")
     assert summary["condition"].tolist() == ["manual", "bsc"]
     for col in ("n_operators", "cycle_time_s_mean", "sand_lb_per_min_mean",
