@@ -195,3 +195,15 @@ def test_a_gain_of_one_operator_is_no_verdict_and_a_loss_is_one():
         - 0.01 * np.arange(reddy.sum())
     text = "\n".join(verdict_lines(bench(), per))
     assert "- copilot-reddy loses to manual:" in text
+
+
+def test_an_outcome_of_zero_or_one_is_tested_by_mcnemar():
+    from bsc_gym.benchmark.experiments.copilot import verdict_lines
+
+    per = verdict_data()
+    per["bad"] = ((per["condition"] == "copilot-residual")
+                  & (per["operator_id"] != "g|00")).astype(float)  # 9 of 10 crash
+    text = "\n".join(verdict_lines(bench(), per))
+    assert "- copilot-residual loses to manual:" in text
+    assert "bad 9 of 10 vs 0 of 10 (McNemar exact p 0.0039)" in text
+    assert "- copilot-reddy beats manual:" in text and "bad 0 of 10 vs 0 of 10" in text

@@ -155,23 +155,26 @@ def verdict_lines(bench: CopilotBench, sub: pd.DataFrame) -> list[str]:
     *beats* a reference when it raises ``better`` (rank-biserial > 0) at adjusted
     p <= :data:`ALPHA` and does not raise ``worse`` at p <= :data:`ALPHA`; it *loses*
     when it lowers ``better`` at adjusted p <= ALPHA or raises ``worse`` at p <= ALPHA;
-    otherwise the data cannot tell them apart. Each verdict names the medians and the
-    p-values it rests on.
+    otherwise the data cannot tell them apart. A ``worse`` that is an outcome (0 or 1 per
+    operator, e.g. crashed) is tested by McNemar's exact test instead (its counts are
+    named). Each verdict names the medians and the p-values it rests on.
     """
     from ..report import paired_stats
     from ..stats import holm
 
+    binary = bool(sub[bench.worse].dropna().isin((0, 1)).all())
     tests = []
     for cond in COPILOT_CONDITIONS:
         for ref in VERDICT_REFS:
             up = paired_stats(sub, ref, cond, bench.better)
             down = paired_stats(sub, ref, cond, bench.worse)
             if up is not None and down is not None:
-                tests.append((cond, ref, up, down))
+                tests.append((cond, ref, up, _outcome(sub, ref, cond, bench.worse)
+                              if binary else _shift(down)))
     adjusted = holm([up["wilcoxon_p"] for _, _, up, _ in tests])
     lines = []
     for (cond, ref, up, down), p_adj in zip(tests, adjusted, strict=True):
-        raised = _significant(down["wilcoxon_p"]) and down["rank_biserial"] > 0
+        raised = _significant(down["p"]) and down["raised"]
         if _significant(p_adj) and up["rank_biserial"] > 0 and not raised:
             word = "beats"
         elif (_significant(p_adj) and up["rank_biserial"] < 0) or raised:
@@ -181,9 +184,27 @@ def verdict_lines(bench: CopilotBench, sub: pd.DataFrame) -> list[str]:
         lines.append(
             f"- {cond} {word} {ref}: median {bench.better} {fmt(up['median_b'])} vs "
             f"{fmt(up['median_a'])} (Wilcoxon p {_p(up['wilcoxon_p'])}, Holm-adjusted "
-            f"{_p(p_adj)}), median {bench.worse} {fmt(down['median_b'])} vs "
-            f"{fmt(down['median_a'])} (p {_p(down['wilcoxon_p'])}); n {int(up['n'])}.")
+            f"{_p(p_adj)}), {bench.worse} {down['text']}; n {int(up['n'])}.")
     return lines
+
+
+def _shift(s: dict[str, float]) -> dict[str, Any]:
+    """The Wilcoxon test of a continuous ``worse`` (its paired statistics ``s``)."""
+    return {"p": s["wilcoxon_p"], "raised": s["rank_biserial"] > 0,
+            "text": f"median {fmt(s['median_b'])} vs {fmt(s['median_a'])} "
+                    f"(p {_p(s['wilcoxon_p'])})"}
+
+
+def _outcome(sub: pd.DataFrame, ref: str, cond: str, column: str) -> dict[str, Any]:
+    """McNemar's exact test of a 0/1 ``column``, ``cond`` against ``ref`` (paired)."""
+    from ..stats import mcnemar_exact
+
+    both = sub.pivot(index="operator_id", columns="condition", values=column)[
+        [ref, cond]].dropna()
+    m = mcnemar_exact(both[ref].to_numpy() > 0.5, both[cond].to_numpy() > 0.5)
+    yes_c, yes_r = m.b_only + m.both, m.a_only + m.both
+    return {"p": m.p, "raised": m.b_only > m.a_only,
+            "text": f"{yes_c} of {m.n} vs {yes_r} of {m.n} (McNemar exact p {_p(m.p)})"}
 
 
 def _significant(p: float) -> bool:
@@ -215,7 +236,8 @@ def copilot_bench(bench: CopilotBench, opts: Options) -> pathlib.Path:
         cells = [fmt(scale * r[c], digits) for c, _, scale, digits in bench.table]
         lines.append(f"| {r['group']} | {r['condition']} | " + " | ".join(cells) + " |")
     verdict = ["## Where a copilot beats BSC and where it fails", "",
-               f"By the paired tests (Wilcoxon signed-rank, per operator): a copilot beats "
+               f"By the paired tests (Wilcoxon signed-rank, per operator; McNemar's exact "
+               f"test for an outcome of 0 or 1): a copilot beats "
                f"a reference when it raises {bench.better} at p <= {ALPHA} after Holm's "
                f"adjustment over the group's {len(COPILOT_CONDITIONS) * len(VERDICT_REFS)} "
                f"comparisons and does not raise {bench.worse} at p <= {ALPHA} (unadjusted); "
