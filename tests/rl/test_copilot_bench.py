@@ -203,7 +203,8 @@ def test_an_outcome_of_zero_or_one_is_tested_by_mcnemar():
     per = verdict_data()
     per["bad"] = ((per["condition"] == "copilot-residual")
                   & (per["operator_id"] != "g|00")).astype(float)  # 9 of 10 crash
-    text = "\n".join(verdict_lines(bench(), per))
+    assert "McNemar" not in "\n".join(verdict_lines(bench(), per))  # a quantity: Wilcoxon
+    text = "\n".join(verdict_lines(bench(worse_is_outcome=True), per))
     assert "- copilot-residual loses to manual:" in text
     assert "bad 9 of 10 vs 0 of 10 (McNemar exact p 0.0039)" in text
     assert "- copilot-reddy beats manual:" in text and "bad 0 of 10 vs 0 of 10" in text

@@ -63,6 +63,8 @@ class CopilotBench:
         size: default ``(operators per group, cycles)``.
         seed_offset: env seeds start at ``seed_base + seed_offset``.
         traits: operator traits whose relation to the copilot effect is reported.
+        worse_is_outcome: ``worse`` is an outcome of 0 or 1 per operator (crashed), tested
+            by McNemar's exact test; otherwise a quantity, tested by Wilcoxon's.
     """
 
     name: str
@@ -80,6 +82,7 @@ class CopilotBench:
     size: tuple[int, int] = (8, 1)
     seed_offset: int = 7000
     traits: tuple[str, ...] = ()
+    worse_is_outcome: bool = False
 
 
 def run_list(bench: CopilotBench, opts: Options, model_path: Any) -> list[RunSpec]:
@@ -155,14 +158,14 @@ def verdict_lines(bench: CopilotBench, sub: pd.DataFrame) -> list[str]:
     *beats* a reference when it raises ``better`` (rank-biserial > 0) at adjusted
     p <= :data:`ALPHA` and does not raise ``worse`` at p <= :data:`ALPHA`; it *loses*
     when it lowers ``better`` at adjusted p <= ALPHA or raises ``worse`` at p <= ALPHA;
-    otherwise the data cannot tell them apart. A ``worse`` that is an outcome (0 or 1 per
-    operator, e.g. crashed) is tested by McNemar's exact test instead (its counts are
-    named). Each verdict names the medians and the p-values it rests on.
+    otherwise the data cannot tell them apart. A ``worse`` that is an outcome
+    (``bench.worse_is_outcome``: 0 or 1 per operator, e.g. crashed) is tested by McNemar's
+    exact test instead (its counts are named). Each verdict names the medians and the
+    p-values it rests on.
     """
     from ..report import paired_stats
     from ..stats import holm
 
-    binary = bool(sub[bench.worse].dropna().isin((0, 1)).all())
     tests = []
     for cond in COPILOT_CONDITIONS:
         for ref in VERDICT_REFS:
@@ -170,7 +173,7 @@ def verdict_lines(bench: CopilotBench, sub: pd.DataFrame) -> list[str]:
             down = paired_stats(sub, ref, cond, bench.worse)
             if up is not None and down is not None:
                 tests.append((cond, ref, up, _outcome(sub, ref, cond, bench.worse)
-                              if binary else _shift(down)))
+                              if bench.worse_is_outcome else _shift(down)))
     adjusted = holm([up["wilcoxon_p"] for _, _, up, _ in tests])
     lines = []
     for (cond, ref, up, down), p_adj in zip(tests, adjusted, strict=True):
@@ -236,8 +239,9 @@ def copilot_bench(bench: CopilotBench, opts: Options) -> pathlib.Path:
         cells = [fmt(scale * r[c], digits) for c, _, scale, digits in bench.table]
         lines.append(f"| {r['group']} | {r['condition']} | " + " | ".join(cells) + " |")
     verdict = ["## Where a copilot beats BSC and where it fails", "",
-               f"By the paired tests (Wilcoxon signed-rank, per operator; McNemar's exact "
-               f"test for an outcome of 0 or 1): a copilot beats "
+               "By the paired tests (Wilcoxon signed-rank, per operator"
+               + ("; McNemar's exact test for the outcome " + bench.worse
+                  if bench.worse_is_outcome else "") + "): a copilot beats "
                f"a reference when it raises {bench.better} at p <= {ALPHA} after Holm's "
                f"adjustment over the group's {len(COPILOT_CONDITIONS) * len(VERDICT_REFS)} "
                f"comparisons and does not raise {bench.worse} at p <= {ALPHA} (unadjusted); "

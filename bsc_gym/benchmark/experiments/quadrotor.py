@@ -362,7 +362,8 @@ def _copilot_bench() -> CopilotBench:
         setting=lambda opts: (f"Quadrotor diamond, {opts.n_cycles} lap(s) per run "
                               f"(episode limit {COPILOT_STEPS_PER_LAP * opts.n_cycles / 100:.0f}"
                               " s)."),
-        size=(8, 1), traits=("motor_noise", "max_axes", "reaction_delay_s", "refractory_s"))
+        size=(8, 1), traits=("motor_noise", "max_axes", "reaction_delay_s", "refractory_s"),
+        worse_is_outcome=True)
 
 
 #: The quadrotor's copilot-vs-BSC benchmark (:mod:`.copilot`): scripted novices (a kind
