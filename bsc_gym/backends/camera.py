@@ -180,12 +180,10 @@ class RosImageCamera:
 
     def __init__(self, url: str, topic: str, ros_version: int = 2,
                  timeout_s: float = 5.0) -> None:
-        from .ros import RosbridgeLink, check_url, ros_type
+        from .ros import RosbridgeLink, check_topic, check_url, ros_type
 
         check_url(url)
-        if not isinstance(topic, str) or not topic.startswith("/") or len(topic) < 2:
-            raise ConfigError(f"topic: expected a ROS topic name like '/camera/image_raw', "
-                              f"got {topic!r}")
+        check_topic("topic", topic)
         if ros_version not in (1, 2):
             raise ConfigError(f"ros_version: expected 1 or 2, got {ros_version!r}")
         self.url, self.topic = url, topic

@@ -242,11 +242,17 @@ class RosbridgeLink:
 # ---------------------------------------------------------------- configs
 
 
-def _check_topic(name: str, value: str | None, optional: bool = False) -> None:
+def check_topic(name: str, value: str | None, optional: bool = False) -> None:
+    """Check a ROS topic (or service) name: absolute, not ``/`` alone, no spaces.
+
+    ``None`` passes when ``optional``; anything else is a :class:`ConfigError` naming
+    ``name`` and the value.
+    """
     if value is None and optional:
         return
-    if not isinstance(value, str) or not value.startswith("/") or " " in value:
-        raise ConfigError(f"{name}: expected a topic name like '/robot/topic'"
+    if not isinstance(value, str) or not value.startswith("/") or len(value) < 2 \
+            or " " in value:
+        raise ConfigError(f"{name}: expected a ROS topic name like '/robot/topic'"
                           f"{' or None' if optional else ''}, got {value!r}")
 
 
@@ -280,7 +286,7 @@ class RosbridgeConfig(LinkConfig):
     def __post_init__(self) -> None:
         super().__post_init__()
         check_choice("ros_version", self.ros_version, (1, 2))  # type: ignore[arg-type]
-        _check_topic("reset_service", self.reset_service, optional=True)
+        check_topic("reset_service", self.reset_service, optional=True)
         check_real("aux_timeout_s", self.aux_timeout_s, low=0.0, low_open=True)
         if self.guard is not None and not isinstance(self.guard, GuardConfig):
             raise ConfigError(f"guard: expected a GuardConfig or a mapping of its fields, got "
@@ -353,9 +359,9 @@ class ExcavatorRosConfig(RosbridgeConfig):
             raise ConfigError("joint_limits/max_rates_rad_s: expected 4 entries each, got "
                               f"{len(self.joint_limits)} and {len(self.max_rates_rad_s)}")
         for name in ("joint_state_topic", "command_topic", "load_cell_topic"):
-            _check_topic(name, getattr(self, name))
+            check_topic(name, getattr(self, name))
         for name in ("fill_topic", "profile_topic"):
-            _check_topic(name, getattr(self, name), optional=True)
+            check_topic(name, getattr(self, name), optional=True)
         check_real("load_cell_scale", self.load_cell_scale, low=0.0, low_open=True)
         check_real("load_cell_tare", self.load_cell_tare)
         check_real("load_deadband_kg", self.load_deadband_kg, low=0.0)
@@ -418,7 +424,7 @@ class QuadrotorRosConfig(RosbridgeConfig):
         super().__post_init__()
         check_real("control_hz", self.control_hz, low=1.0, high=1000.0)
         for name in ("pose_topic", "twist_topic", "command_topic"):
-            _check_topic(name, getattr(self, name))
+            check_topic(name, getattr(self, name))
         if len(self.dof_limits) != 3 or len(self.max_rates) != 3:
             raise ConfigError("dof_limits/max_rates: expected 3 entries each (x, z, pitch)")
         for i, h in enumerate(self.hull_half_extents_m):

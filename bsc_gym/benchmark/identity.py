@@ -140,7 +140,15 @@ def env_identity(env_id: str) -> dict[str, Any]:
     except gym.error.Error as exc:
         raise ValueError(f"env_id: {env_id!r} is not a registered env ({exc})") from exc
     return {"id": env_id, "version": spec.version, "max_episode_steps": spec.max_episode_steps,
-            "kwargs": json.loads(json.dumps(spec.kwargs, sort_keys=True, default=str))}
+            "kwargs": plain(spec.kwargs)}
+
+
+def plain(value: Any) -> Any:
+    """``value`` as plain JSON data (sorted keys; tuples as lists, other objects as text).
+
+    The form identities are compared and hashed in: equal after a JSON round trip.
+    """
+    return json.loads(json.dumps(value, sort_keys=True, default=str))
 
 
 def code_digest(root: str | os.PathLike[str] | None = None) -> str:
@@ -185,7 +193,7 @@ def run_identity(spec: Any) -> dict[str, Any]:
     fields = spec.to_dict()
     path = fields.pop("model_path")
     fields["model"] = None if path is None else model_identity(path)
-    return {"spec": json.loads(json.dumps(fields, sort_keys=True, default=str)),
+    return {"spec": plain(fields),
             "env": env_identity(spec.env_id), "package_version": __version__,
             "code_sha256": code_digest()}
 

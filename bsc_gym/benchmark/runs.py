@@ -210,15 +210,14 @@ def cached_model(opts: Options, name: str, demonstrate: Callable[[], Demonstrati
 
     from ..shared_control import SubgoalModel, learn_subgoals
     from .atomic import atomic_path, atomic_write_text
-    from .identity import code_digest, demonstration_meta, file_sha256
+    from .identity import code_digest, demonstration_meta, file_sha256, plain
     from .store import set_aside
 
     opts.out.mkdir(parents=True, exist_ok=True)
     demo_path = opts.out / f"demo_{name}.parquet"
     record_path = opts.out / f"demo_{name}.identity.json"
     model_path = opts.out / f"model_{name}.json"
-    made_by = json.loads(json.dumps({"inputs": inputs, "code_sha256": code_digest()},
-                                    sort_keys=True, default=str))
+    made_by = plain({"inputs": inputs, "code_sha256": code_digest()})
     if demo_path.exists():
         why = _stale_demonstration(demo_path, record_path, made_by)
         if why is not None:
@@ -232,9 +231,8 @@ def cached_model(opts: Options, name: str, demonstrate: Callable[[], Demonstrati
         atomic_write_text(record_path, json.dumps(
             {"made_by": made_by, "sha256": file_sha256(demo_path, "demonstration")},
             sort_keys=True, indent=1))
-    key = json.loads(json.dumps({"demonstration_sha256": file_sha256(demo_path),
-                                 "learning": learning, "code_sha256": code_digest()},
-                                sort_keys=True, default=str))
+    key = plain({"demonstration_sha256": file_sha256(demo_path), "learning": learning,
+                 "code_sha256": code_digest()})
     if model_path.exists():
         try:
             stored = SubgoalModel.load_json(model_path).meta.get("cache_key")

@@ -170,10 +170,12 @@ def verdict_lines(bench: CopilotBench, sub: pd.DataFrame) -> list[str]:
     for cond in COPILOT_CONDITIONS:
         for ref in VERDICT_REFS:
             up = paired_stats(sub, ref, cond, bench.better)
-            down = paired_stats(sub, ref, cond, bench.worse)
-            if up is not None and down is not None:
-                tests.append((cond, ref, up, _outcome(sub, ref, cond, bench.worse)
-                              if bench.worse_is_outcome else _shift(down)))
+            if up is None:
+                continue
+            if bench.worse_is_outcome:
+                tests.append((cond, ref, up, _outcome(sub, ref, cond, bench.worse)))
+            elif (down := paired_stats(sub, ref, cond, bench.worse)) is not None:
+                tests.append((cond, ref, up, _shift(down)))
     adjusted = holm([up["wilcoxon_p"] for _, _, up, _ in tests])
     lines = []
     for (cond, ref, up, down), p_adj in zip(tests, adjusted, strict=True):

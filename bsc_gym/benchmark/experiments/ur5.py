@@ -33,13 +33,13 @@ from ..runs import Options, defaults, env_of, run_specs
 
 ENV_ID = "bsc/UR5SurfaceTracking-v0"
 INTERFACES = ("gamepad", "isna")
-#: Per-run metrics compared (column, label); lower is better for all but the band.
 #: The novices' traits the report relates the ISNA effect to (those drawn per novice).
 OPERATOR_TRAITS = ("motor_noise", "reaction_delay_s", "speed", "position_sd_m",
                    "force_tolerance_n", "lateral_tolerance_m", "rotation_gain")
 #: The per-novice effects (ISNA - game controller) related to them.
 TRAIT_EFFECTS = (("force_rms_error_n", "force RMS error"),
                  ("completion_time_s", "completion time"))
+#: Per-run metrics compared (column, label); lower is better for all but the band.
 METRICS = (("force_rms_error_n", "force RMS error [N]"),
            ("within_band_pct", "time within 10 +- 1 N [%]"),
            ("lost_contacts", "contact losses"),
