@@ -37,15 +37,19 @@ def table(marker: str) -> str:
 
 @pytest.mark.slow
 def test_main_job_table_is_what_the_main_job_writes(tmp_path):
-    """The README's seed-6.3 tables are exactly those the main command produces."""
+    """The README's seed-6.3 tables are exactly those the main command produces.
+
+    The first seed set (``--replicate 0``: its 100 runs are the tables'); the pooled
+    figures over all five sets are :func:`test_main_job_pooled_figures`'s.
+    """
     from bsc_gym.cli import main
 
-    assert main(["bench", "seed-6.3", "--out", str(tmp_path), "--quiet"]) == 0
+    assert main(["bench", "seed-6.3", "--out", str(tmp_path), "--quiet",
+                 "--replicate", "0"]) == 0
     report = (tmp_path / "report.md").read_text()
     for marker in ("seed-6.3-table", "seed-6.3-paired", "seed-6.3-plan-table",
                    "seed-6.3-plan-paired", "seed-6.3-practice", "seed-6.3-learning"):
         assert table(marker) in report, marker
-    replication = (tmp_path / "replication.md").read_text()
     for phrase in ("| cycle time [s] | 8 | 42.87 | 52.81 | 11.16 (-44.62 to 72.97) | 0.2 |",
                    "in 10 % of them (median over novices; range 3-34 %), against 7 % for a "
                    "uniform guess and 27 %", "(median 42.9 s) is 9.3 s hands-off",
@@ -53,6 +57,19 @@ def test_main_job_table_is_what_the_main_job_writes(tmp_path):
                    "| cycle time [s] | 8 | 42.82 | 27.27 | -13.42 (-81.57 to -6.95) | 0.0078 |",
                    "0.35 (-0.04 to 0.58) | 0.016 |"):
         assert phrase in report, phrase  # the numbers the README's prose quotes
+
+
+@pytest.mark.full_job
+def test_main_job_pooled_figures(tmp_path):
+    """The README's pooled figures over the five seed sets: the main command itself.
+
+    ~10 min on 2 cores, so outside the default run (``python -m pytest -m full_job``;
+    the first set's tables are checked by every run); the stop's checklist runs it.
+    """
+    from bsc_gym.cli import main
+
+    assert main(["bench", "seed-6.3", "--out", str(tmp_path), "--quiet"]) == 0
+    replication = (tmp_path / "replication.md").read_text()
     for phrase in ("11.16, 29.86, 22.08, 37.99, 36.26", "28.33 (95 % CI 20.21 to 36.44)",
                    "Positive control (oracle) pooled: -11.57 (Wilcoxon p 3.2e-06)",
                    "Negative control (random) pooled: -0.11 (p 0.75)",

@@ -348,8 +348,14 @@ def test_no_command_for_watchdog_s_and_the_script_stops_the_arm(rig):
         time.sleep(0.8)  # the program pauses: no heartbeat
         emu.wait_for(lambda ev: any(e["event"] == "watchdog" for e in ev), timeout_s=3.0,
                      what="the watchdog")
-        _t, _q, qd = env.unwrapped.world.peek()
-        assert np.allclose(qd, 0.0, atol=1e-3)
+        # the stopped arm's state reaches the client with the robot side's next packets
+        # (later on a loaded machine): the arm must be seen at rest within 2 s
+        deadline = time.monotonic() + 2.0
+        qd = env.unwrapped.world.peek()[2]
+        while not np.allclose(qd, 0.0, atol=1e-3) and time.monotonic() < deadline:
+            time.sleep(0.02)
+            qd = env.unwrapped.world.peek()[2]
+        assert np.allclose(qd, 0.0, atol=1e-3), qd
     finally:
         env.close()
     assert_safe(emu)

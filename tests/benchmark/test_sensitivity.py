@@ -223,3 +223,43 @@ def test_pause_share_and_compliance_are_factors():
     people = tw.workspace_novices(2, 7, **over)
     assert all(p.start_traits.hesitation_p == 0.25 and p.start_traits.compliance == 0.0
                for p in people)
+
+
+def test_paired_noise_floor_matches_a_screening_on_common_novices():
+    """Issue 29, deliverable 6: variants that run the same novices share their sampling
+    error; the paired floor is what Morris gives on noise-only outputs, below the
+    independent floor, and equal to it when the novices' ratios are not shared."""
+    from SALib.analyze import morris as morris_analyze
+    from SALib.sample import morris as morris_sample
+
+    problem = {"num_vars": 3, "names": ["a", "b", "c"], "bounds": [[0.0, 1.0]] * 3}
+    x = morris_sample.sample(problem, N=200, num_levels=4, seed=1)
+    rng = np.random.default_rng(5)
+    novices = 30
+    for shared_sd, own_sd in ((0.5, 0.2), (0.0, 0.3)):
+        person = rng.normal(0.3, shared_sd, novices)  # a novice's own ratio, every variant
+        logs = person + rng.normal(0.0, own_sd, size=(len(x), novices))
+        y = np.array([sens.geometric_change_pct(r) for r in logs])
+        table = pd.DataFrame({"variant": [f"m{i:03d}" for i in range(len(x))],
+                              "kind": "morris"})
+        changes = pd.DataFrame([{"variant": f"m{i:03d}", "novice": j, "log_ratio": v}
+                                for i, r in enumerate(logs) for j, v in enumerate(r)])
+        steps = sens.morris_steps(table, changes, 3)
+        assert len(steps) == 200 * 3
+        paired = sens.paired_noise_mu_star(steps, 4, n_boot=100)
+        mu_star = np.asarray(morris_analyze.analyze(problem, x, y, num_levels=4,
+                                                    seed=3)["mu_star"], dtype=float)
+        assert mu_star.mean() == pytest.approx(paired, rel=0.15)
+        se = np.median([sens.bootstrap_se(list(r), 200, sens.geometric_change_pct)
+                        for r in logs[:40]])
+        independent = sens.noise_mu_star(float(se), 4)
+        if shared_sd:
+            assert paired < 0.6 * independent
+        else:
+            assert paired == pytest.approx(independent, rel=0.15)
+
+
+def test_geometric_change_is_the_paired_ratio():
+    assert sens.geometric_change_pct([math.log(2.0), math.log(0.5)]) == pytest.approx(0.0)
+    assert sens.geometric_change_pct([math.log(1.5)] * 3 + [math.nan]) == pytest.approx(50.0)
+    assert math.isnan(sens.geometric_change_pct([math.nan]))
