@@ -39,7 +39,12 @@ import numpy as np
 
 from bsc_gym.envs import arm as arm_world
 from bsc_gym.envs.core import ActionCheck
-from bsc_gym.envs.excavator import ExcavatorConfig, make_trench_load_env, world_mujoco
+from bsc_gym.envs.excavator import (
+    ExcavatorConfig,
+    compile_kernels,
+    make_trench_load_env,
+    world_mujoco,
+)
 from bsc_gym.envs.excavator.scripted import follow_plan
 from bsc_gym.envs.excavator.soil import SoilGrid
 from bsc_gym.envs.quadrotor import make_acrobatics_env
@@ -276,6 +281,7 @@ def main(argv: list[str] | None = None) -> int:
                              "reference of the same run)")
     args = parser.parse_args(argv)
     print(f"at start: {machine_line()}", flush=True)
+    compile_kernels()  # the compiled per-step speed from the first step (no interpreted calls)
     if "excavator" in args.only:
         excavator_part(args.cycles, args.repeats)
     if "quadrotor" in args.only:

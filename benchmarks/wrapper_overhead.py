@@ -45,6 +45,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from bsc_gym.envs.excavator import compile_kernels
 from bsc_gym.human_models import make_operator, record_demonstration
 from bsc_gym.shared_control import BSCConfig, SubgoalModel, learn_subgoals
 from bsc_gym.wrappers import BlendedSharedControl
@@ -218,6 +219,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", nargs="+", choices=PARTS, default=PARTS)
     args = parser.parse_args(argv)
     print(f"at start: {machine_line()}", flush=True)
+    compile_kernels()  # the excavator's compiled soil kernels from the first step
     for part in args.only:
         part_figures(part, args.repeats)
     for env_id, why in NOT_APPLICABLE.items():

@@ -40,16 +40,19 @@ def on_first_use(module: str, package: str) -> Callable[[], types.ModuleType]:
     return get
 
 
-def jit_functions(module: types.ModuleType, names: Sequence[str], **options: Any
+def jit_functions(module: types.ModuleType, names: Sequence[str],
+                  specific: Mapping[str, Mapping[str, Any]] | None = None, **options: Any
                   ) -> dict[str, Any]:
     """Numba dispatchers of ``module``'s plain functions ``names``, calling one another.
 
     Each function's own code is compiled (``numba.njit(**options)``, on its first call,
     as any dispatcher), with globals where every name in ``names`` is the dispatcher of
-    that function, so a compiled kernel calls the compiled helpers. The module itself is
-    left as it is: its functions stay plain Python, which the interpreter runs (the same
-    source, the same operations) until the dispatchers are asked for. numba is imported
-    here, not with the module.
+    that function, so a compiled kernel calls the compiled helpers. ``specific[name]``
+    adds options for one function; its ``"signature"`` (if any) compiles that one
+    eagerly, for that signature only. The module itself is left as it is: its functions
+    stay plain Python, which the interpreter runs (the same source, the same
+    operations) until the dispatchers are asked for. numba is imported here, not with
+    the module.
     """
     from numba import njit
 
@@ -61,5 +64,75 @@ def jit_functions(module: types.ModuleType, names: Sequence[str], **options: Any
                                      fn.__closure__)
         rebound.__qualname__ = fn.__qualname__
         rebound.__doc__ = fn.__doc__
-        out[name] = scope[name] = njit(**options)(rebound)
+        own = {**options, **(specific or {}).get(name, {})}
+        signature = own.pop("signature", None)
+        jit = njit(signature, **own) if signature is not None else njit(**own)
+        out[name] = scope[name] = jit(rebound)
     return out
+
+
+class Kernels:
+    """A module of plain kernel functions, and the same compiled by numba on first use.
+
+    The module (``module`` relative to ``package``) names its kernels in ``KERNELS``
+    (helpers first) and may give per-kernel numba options in ``JIT_OPTIONS`` (see
+    :func:`jit_functions`); ``options`` apply to all of them (e.g. ``cache=True``).
+
+    Args:
+        module: the module's name, relative to ``package``.
+        package: the package it belongs to.
+        **options: numba options of every kernel.
+    """
+
+    def __init__(self, module: str, package: str, **options: Any) -> None:
+        self.plain = on_first_use(module, package)
+        self._options = options
+        self._compiled: types.SimpleNamespace | None = None
+
+    @property
+    def built(self) -> bool:
+        """Whether :meth:`compiled` has made the dispatchers in this process."""
+        return self._compiled is not None
+
+    def compiled(self) -> types.SimpleNamespace:
+        """The kernels as numba dispatchers (numba imported now; each compiles when called)."""
+        if self._compiled is None:
+            m = self.plain()
+            self._compiled = types.SimpleNamespace(**jit_functions(
+                m, m.KERNELS, getattr(m, "JIT_OPTIONS", None), **self._options))
+        return self._compiled
+
+
+class InterpretedFirst:
+    """One user's kernels: the plain source for its first ``budget`` calls, then compiled.
+
+    The interpreter runs a kernel's own source, the same operations on the same float64
+    values, so the results do not change at the switch (tested); what changes is the
+    cost: no numba import or compilation for a user who needs few calls (e.g. a first
+    dig), against some 10-30x the compiled time per call until the switch. A user made
+    once the process has the compiled kernels (another user switched) uses them at once.
+
+    Args:
+        kernels: the kernel module.
+        budget: interpreted calls before the switch (0: compiled from the first call).
+
+    Attributes:
+        compiled: whether calls now go to the compiled kernels.
+        calls: interpreted calls so far.
+    """
+
+    def __init__(self, kernels: Kernels, budget: int) -> None:
+        self.kernels = kernels
+        self.budget = budget
+        self.calls = 0
+        self.compiled = kernels.built or budget <= 0
+
+    def __call__(self) -> Any:
+        """The kernels to call now (one interpreted call counted, while interpreted)."""
+        if self.compiled:
+            return self.kernels.compiled()
+        self.calls += 1
+        if self.calls > self.budget:
+            self.compiled = True
+            return self.kernels.compiled()
+        return self.kernels.plain()

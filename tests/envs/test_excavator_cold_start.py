@@ -11,6 +11,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -151,23 +152,22 @@ def test_shortcuts_return_what_the_kernels_return(seed):
 
 def test_profile_is_the_same_before_and_after_the_kernels_compile(monkeypatch):
     g = _wavy_grid(3)
-    monkeypatch.setattr(soil_module, "_COMPILED", None)
+    monkeypatch.setattr(soil_module.KERNELS, "_compiled", None)
     before = g.profile(8, 0.05).copy()
     soil_module.compiled()
     g.version += 1  # recompute, now with the compiled bins
     after = g.profile(8, 0.05)
-    assert soil_module._COMPILED is not None
+    assert soil_module.KERNELS.built
     assert before.tobytes() == after.tobytes()
 
 
 V1_AIR_STEPS = _IN_THE_AIR.format(env_id="bsc/ExcavatorTrenchLoad-v1") + """
-from numba.core.registry import CPUDispatcher
-from bsc_gym.envs.excavator import circuit, soil_kernels_v1
+from bsc_gym.envs.excavator import circuit, soil_v1
 world = env.unwrapped.world
 assert not world.soil.kernels_used and not world.circuit.compiled
-print(sorted(f"{m.__name__}.{name}" for m in (circuit, soil_kernels_v1)
-             for name, obj in vars(m).items()
-             if isinstance(obj, CPUDispatcher) and obj.signatures))
+print(sorted(name for name, built in (("circuit", circuit._COMPILED is not None),
+                                      ("soil_v1", soil_v1.KERNELS_V1.built)) if built)
+      + sorted(m for m in ("numba",) if m in sys.modules))
 """
 
 
@@ -176,6 +176,76 @@ def test_v1_steps_in_the_air_compile_no_kernel():
     out = subprocess.run([sys.executable, "-c", V1_AIR_STEPS], capture_output=True,
                          text=True, timeout=120, check=True).stdout
     assert out.strip() == "[]", out
+
+
+#: A fresh process: one scripted dig-and-dump cycle of ``{env_id}``; the soil kernels ran
+#: (interpreted), numba was never imported.
+FIRST_DIG = """
+import sys, warnings
+warnings.simplefilter("ignore")
+import gymnasium as gym
+import bsc_gym
+from bsc_gym.envs.excavator.scripted import follow_plan
+env = gym.make("{env_id}")
+env.reset(seed=0)
+follow_plan(env, 1)
+soil = env.unwrapped.world.soil
+print(soil.kernels.calls > 50, soil.kernels.compiled, "numba" in sys.modules)
+"""
+
+
+@pytest.mark.parametrize("env_id", ["bsc/ExcavatorTrenchLoad-v0", "bsc/ExcavatorTrenchLoad-v1"])
+def test_a_first_dig_runs_the_soil_kernels_interpreted(env_id):
+    """What the first dig's cold start rests on (issue #32): no numba in a first cycle."""
+    out = subprocess.run([sys.executable, "-c", FIRST_DIG.format(env_id=env_id)],
+                         capture_output=True, text=True, timeout=120, check=True).stdout
+    assert out.split() == ["True", "False", "False"], out
+
+
+@pytest.mark.parametrize("version", [0, 1])
+def test_soil_kernels_interpreted_are_compiled_bit_for_bit(version):
+    """Two scripted cycles with the soil kernels interpreted throughout, then compiled
+    from the first call: the same observations, rewards and soil, step by step."""
+    from bsc_gym.envs.excavator.excavator_v0 import make_trench_load_env
+    from bsc_gym.envs.excavator.excavator_v1 import make_trench_load_env_v1
+    from bsc_gym.envs.excavator.scripted import follow_plan
+    from bsc_gym.envs.lazy import InterpretedFirst
+
+    class Recorder(gym.Wrapper):
+        """Each step's observation, reward, physics state and soil, as bytes."""
+
+        def __init__(self, env):
+            super().__init__(env)
+            self.trace: list[bytes] = []
+
+        def step(self, action):
+            out = self.env.step(action)
+            world = self.env.unwrapped.world
+            self.trace.append(b"".join(np.asarray(a).tobytes() for a in (
+                out[0], out[1], world.data.qpos, world.data.qvel, world.soil.h,
+                getattr(world.soil, "f", 0.0), world.bucket_m3, world.truck_m3)))
+            return out
+
+    make = make_trench_load_env_v1 if version else make_trench_load_env
+    runs = []
+    for interpreted in (True, False):
+        env = Recorder(make())
+        env.reset(seed=0)
+        soil = env.unwrapped.world.soil
+        soil.kernels = InterpretedFirst(soil._KERNELS, 10**9 if interpreted else 0)
+        soil.kernels.compiled = not interpreted
+        follow_plan(env, 2)
+        assert soil.kernels.compiled is not interpreted
+        assert soil.kernels.calls > (200 if interpreted else -1)
+        runs.append(env.trace)
+    # one specialisation per compiled kernel (the explicit signatures of the helpers
+    # called with literal ints; an inlined helper compiles none of its own)
+    compiled = soil._KERNELS.compiled()
+    assert all(len(getattr(compiled, name).signatures) <= 1
+               for name in soil._KERNELS.plain().KERNELS)
+    assert len(runs[0]) == len(runs[1]) > 400
+    for k, (a, b) in enumerate(zip(*runs, strict=True)):
+        assert a == b, k
 
 
 def test_v1_circuit_interpreted_is_compiled_bit_for_bit():
@@ -224,10 +294,14 @@ def test_v1_circuit_interpreted_is_compiled_bit_for_bit():
     assert saturated > 20, saturated
 
 
-def test_v1_circuit_compiles_at_the_first_soil_kernel_or_after_its_interpreted_steps():
+def test_v1_circuit_compiles_with_the_soil_kernels_or_after_its_interpreted_steps(
+        monkeypatch):
     from bsc_gym.envs.excavator import circuit as cm
+    from bsc_gym.envs.excavator import soil_v1
     from bsc_gym.envs.excavator.excavator_v1 import make_trench_load_env_v1
 
+    # as in a fresh process (a grid made once the process has them starts compiled)
+    monkeypatch.setattr(soil_v1.KERNELS_V1, "_compiled", None)
     env = make_trench_load_env_v1()
     env.reset(seed=0)
     c, soil = env.world.circuit, env.world.soil
@@ -238,7 +312,7 @@ def test_v1_circuit_compiles_at_the_first_soil_kernel_or_after_its_interpreted_s
     assert c.compiled and c.kernels is cm.COMPILED
     env = make_trench_load_env_v1()
     env.reset(seed=0)
-    env.world.soil.kernels_used = True  # as after a first cut, pour or avalanche
+    env.world.soil.kernels.compiled = True  # as after its interpreted calls
     env.step(np.zeros(4, dtype=np.float32))
     assert env.world.circuit.compiled
 
@@ -264,3 +338,22 @@ def test_lazy_kernels_leave_the_source_plain_and_bind_the_compiled_helpers():
         assert jit["_arm"](table, 0.0, 10.0, q) == ck._arm(table, 0.0, 10.0, q)
     get = on_first_use(".soil_kernels_v1", "bsc_gym.envs.excavator")
     assert get() is get() and get().__name__ == "bsc_gym.envs.excavator.soil_kernels_v1"
+
+
+def test_compile_kernels_makes_new_grids_start_compiled(monkeypatch):
+    from bsc_gym.envs.excavator import compile_kernels, soil_v1
+    from bsc_gym.envs.excavator.excavator_v0 import make_trench_load_env
+    from bsc_gym.envs.excavator.excavator_v1 import make_trench_load_env_v1
+
+    monkeypatch.setattr(soil_module.KERNELS, "_compiled", None)  # as in a fresh process
+    monkeypatch.setattr(soil_v1.KERNELS_V1, "_compiled", None)
+    envs = [make_trench_load_env(), make_trench_load_env_v1()]
+    for env in envs:
+        env.reset(seed=0)
+        assert not env.world.soil.kernels.compiled
+    compile_kernels()
+    for env in envs:
+        env.reset(seed=0)  # a new grid
+        assert env.world.soil.kernels.compiled
+    env.step(np.zeros(4, dtype=np.float32))
+    assert env.world.circuit.compiled  # v1: with its soil's kernels

@@ -168,7 +168,7 @@ def test_compiled_sums_match_numpy():
     """
     import numpy as np
 
-    from bsc_gym.envs.excavator import soil_kernels as k
+    from bsc_gym.envs.excavator import soil
     from bsc_gym.envs.excavator.soil_params import PAIRWISE_BLOCK
 
     rng = np.random.default_rng(0)
@@ -186,7 +186,9 @@ def test_compiled_sums_match_numpy():
         starts, widths = np.ascontiguousarray(edges[:-1]), np.diff(edges).astype(float)
         if widths.max() > PAIRWISE_BLOCK + 1:
             continue  # SoilGrid.profile leaves these to numpy
-        out = np.empty(bins)
-        k.profile_bins(h, r0, r1, starts, widths, np.empty(nx), out)
         expected = np.add.reduceat(h[r0:r1].mean(axis=0), starts) / widths
-        assert out.tobytes() == expected.tobytes(), trial
+        for k in (soil.compiled(), soil.KERNELS.plain()) if trial % 10 == 0 else (
+                soil.compiled(),):  # (the plain source too, now and then: it is slow)
+            out = np.empty(bins)
+            k.profile_bins(h, r0, r1, starts, widths, np.empty(nx), out)
+            assert out.tobytes() == expected.tobytes(), trial

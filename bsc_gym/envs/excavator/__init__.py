@@ -31,6 +31,7 @@ well inside its 22 N m limit while a full, deep cut in cohesive soil does not.
 from ..lazy import lazy_attributes
 
 _LAZY = {"make_trench_load_env": ".excavator_v0", "AxisConfig": ".hydraulics",
+         "compile_kernels": ".kernels",
          "SoilConfig": ".soil", "SUBGOALS": ".task", "Plan": ".task", "TaskConfig": ".task",
          "TrenchLoadTask": ".task", "ExcavatorConfig": ".world_mujoco",
          "ExcavatorWorld": ".world_mujoco"}

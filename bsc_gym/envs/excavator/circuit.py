@@ -368,13 +368,14 @@ class CircuitKernels:
 
 
 #: Steps a circuit runs interpreted at most (~115 us a step against ~4 us compiled, so
-#: a long stretch in the air, e.g. random exploration, does not stay slow): 10 s at
-#: 20 Hz, past any check or smoke test, after which it compiles anyway.
-INTERPRETED_STEPS = 200
+#: a long stretch in the air, e.g. random exploration, does not stay slow): 20 s at
+#: 20 Hz, past any check or smoke test and a scripted first dig-and-dump cycle (~220
+#: steps), after which it compiles anyway (at most ~50 ms interpreted).
+INTERPRETED_STEPS = 400
 
 #: The kernels as the interpreter runs them (:mod:`.circuit_kernels`' own functions): a
 #: circuit runs these until :meth:`Circuit.compile` (the v1 world calls it when the soil
-#: model first needs its own kernels) or for :data:`INTERPRETED_STEPS` steps, so a fresh
+#: switches to its compiled kernels) or for :data:`INTERPRETED_STEPS` steps, so a fresh
 #: process that only moves the arm for a while imports and compiles no numba (issues
 #: #18 and #32, cold start). ``COMPILED`` (a module attribute made on first use) holds
 #: them compiled by numba.

@@ -26,13 +26,13 @@ from __future__ import annotations
 import bisect
 import math
 from dataclasses import dataclass
-from types import ModuleType
 from typing import Any
 
 import numpy as np
 
 from ... import numerics as nx
 from ...validation import FloatArray, check_int, check_real
+from ..lazy import InterpretedFirst, Kernels
 from . import soil_params as layout
 
 G = 9.81  # [m/s²]
@@ -47,22 +47,28 @@ TILE = 8
 #: only (~1e-16 m), far less than this.
 ABOVE_SOIL_M = 1e-9
 
-_COMPILED: ModuleType | None = None
+#: :mod:`.soil_kernels`: its plain functions, and the same compiled by numba on first use.
+KERNELS = Kernels(".soil_kernels", __package__, cache=True)
+
+#: Kernel calls a v0 grid makes interpreted (the kernels' own source, the same floats)
+#: before it switches to the compiled kernels, unless the process has them already. A
+#: scripted first dig-and-dump cycle makes 246-258 (seeds 0-5; one a step while the soil
+#: is touched) and costs ~0.35 s CPU interpreted, against ~3.5 s of compilation on an
+#: empty numba cache and ~0.5 s of numba's import and cache loads on a warm one
+#: (``benchmarks/cold_start.py``). Interpreted calls cost more as the trench grows (1.4
+#: ms a step in the first cycle, 2.4 ms in the second, 0.14 ms compiled), so the budget
+#: is about one cycle: the switch comes early in the second.
+INTERPRETED_CALLS = 300
 
 
-def compiled() -> ModuleType:
-    """:mod:`.soil_kernels`, imported on first use: numba and the kernels' compilation.
+def compiled() -> Any:
+    """:mod:`.soil_kernels` compiled: numba imported now, each kernel compiled on its first call.
 
-    A grid whose soil is never touched (the bucket above it, nothing poured, nothing
-    unsettled) needs no kernel, so a fresh process that only moves the arm pays for no
-    compilation (issue #18, cold start); the first cut, pour or relaxation compiles them.
+    A grid calls them once it has made :data:`INTERPRETED_CALLS` interpreted calls (or
+    once any grid of the process has); a grid whose soil is never touched (the bucket
+    above it, nothing poured, nothing unsettled) calls no kernel at all.
     """
-    global _COMPILED
-    if _COMPILED is None:
-        from . import soil_kernels
-
-        _COMPILED = soil_kernels
-    return _COMPILED
+    return KERNELS.compiled()
 
 
 @dataclass(frozen=True)
@@ -254,6 +260,11 @@ class SoilGrid:
         heights: initial heights; default flat at ``top`` of a full container (z = 0).
     """
 
+    #: The kernel module this grid calls (:attr:`kernels` runs it), and its budget of
+    #: interpreted calls.
+    _KERNELS = KERNELS
+    _INTERPRETED_CALLS = INTERPRETED_CALLS
+
     def __init__(self, spec: GridSpec, config: SoilConfig,
                  heights: np.ndarray | None = None) -> None:
         self.spec = spec
@@ -276,6 +287,8 @@ class SoilGrid:
         self._moved = np.zeros((ty, tx), dtype=bool)  # scratch of the kernels
         self._scratch = np.zeros((spec.ny, spec.nx))
         self.cells_relaxed = 0  # cells the last relax() call visited
+        #: The kernels to call (interpreted for the first calls, then compiled).
+        self.kernels = InterpretedFirst(self._KERNELS, self._INTERPRETED_CALLS)
         #: Bumped whenever the heights change (and only then): render re-uploads, the
         #: profile and the volume are cached on it. Heights change only through the
         #: methods below.
@@ -402,10 +415,10 @@ class SoilGrid:
             return 0.0
         cell = max(self.spec.dx_m, self.spec.dy_m)
         pad = 0.5 * self.config.bucket_width_m + (reach_cells + 1) * cell  # _edge_window's
-        return float(compiled().edge_depth(self.h, self.x, self.y, self.params,
-                                           np.ascontiguousarray(center, dtype=np.float64),
-                                           np.ascontiguousarray(lateral, dtype=np.float64),
-                                           pad, (reach_cells + 0.5) * cell))
+        return float(self.kernels().edge_depth(self.h, self.x, self.y, self.params,
+                                               np.ascontiguousarray(center, dtype=np.float64),
+                                               np.ascontiguousarray(lateral, dtype=np.float64),
+                                               pad, (reach_cells + 0.5) * cell))
 
     def cut(self, center0: FloatArray, center1: FloatArray, lateral: FloatArray,
             room_m3: float) -> float:
@@ -425,7 +438,7 @@ class SoilGrid:
         if r0 >= r1 or c0 >= c1:
             return 0.0
         s = self.spec
-        vol = float(compiled().cut_swept(
+        vol = float(self.kernels().cut_swept(
             self.h, self.x, self.y, r0, r1, c0, c1, p0, p1,
             np.ascontiguousarray(lateral, dtype=np.float64), 0.5 * self.config.bucket_width_m,
             0.5 * max(s.dx_m, s.dy_m), s.floor_z_m, room_m3, s.cell_area_m2, self._scratch))
@@ -466,7 +479,7 @@ class SoilGrid:
         self.cells_relaxed = 0
         if self.config.relax_passes == 0 or not self.tiles.any():
             return
-        visited, changed = compiled().relax_tiles(
+        visited, changed = self.kernels().relax_tiles(
             self.h, self.tiles, self._moved, TILE, self.max_step_x, self.max_step_y,
             self.config.relax_passes, SETTLED_M)
         self.cells_relaxed = int(visited)
@@ -493,14 +506,15 @@ class SoilGrid:
             # nothing to cut, pour or relax: what the kernel would return, without it
             self.cells_relaxed = 0
             return 0.0, (0.0 if bucket_m3 < 1e-12 else bucket_m3), 0.0, 0.0, 0.0
-        cut, bucket, to_truck, to_trench, to_lost, visited, changed = compiled().soil_step(
+        cut, bucket, to_truck, to_trench, to_lost, visited, changed = self.kernels().soil_step(
             self.h, self.x, self.y, self.tiles, TILE, self.config.relax_passes, self.params,
             center0, center1, lateral, cut_ok, room_m3, bucket_m3, retained_m3, pour_max_m3,
             truck_box, self._scratch, self._moved)
-        self.cells_relaxed = visited
+        self.cells_relaxed = int(visited)
         if changed:
             self.version += 1
-        return cut, bucket, to_truck, to_trench, to_lost
+        # Python floats from either form (the interpreted one computes numpy scalars)
+        return float(cut), float(bucket), float(to_truck), float(to_trench), float(to_lost)
 
     def profile(self, n: int, y_half_width_m: float) -> FloatArray:
         """Mean soil height in ``n`` bins along x over the central strip ``|y| <= hw``.
@@ -521,11 +535,11 @@ class SoilGrid:
                     widths, fits)
             self._profile_layout[(n, y_half_width_m)] = bins
         r0, r1, starts, widths, fits = bins
-        if fits and _COMPILED is not None:
+        if fits and KERNELS.built:
             # the strip's mean over rows, then the bins' means, compiled once the soil
             # kernels are (before, numpy's own: bit-identical, tested)
             self._profile = np.empty(n)
-            _COMPILED.profile_bins(self.h, r0, r1, starts, widths, self._scratch[0],
+            KERNELS.compiled().profile_bins(self.h, r0, r1, starts, widths, self._scratch[0],
                                    self._profile)
         else:  # not compiled yet, empty bins (more bins than columns: numpy's warnings)
             # or very wide ones

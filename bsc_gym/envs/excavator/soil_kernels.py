@@ -1,16 +1,16 @@
-"""Compiled inner loops of the soil model (numba), each over the cells near the bucket.
+"""Inner loops of the soil model, each over the cells near the bucket, as plain Python.
 
 The kernels take the full height array and a window (rows ``r0:r1``, columns ``c0:c1``)
 or a mask of active tiles, and touch nothing else: a step's cost follows the number of
-cells around the bucket, not the container's cell count. Compiled on first use and
-cached on disk (``cache=True``).
+cells around the bucket, not the container's cell count. They are written for numba's
+nopython mode; a grid runs this source interpreted for its first calls, then compiled
+by numba (cached on disk, :class:`bsc_gym.envs.lazy.InterpretedFirst`), so a short run
+(e.g. a first dig) pays no numba import or compilation (issue #32, cold start).
 """
 
 from __future__ import annotations
 
 import math
-
-from numba import njit
 
 from .soil_params import (
     G_AREA,
@@ -31,8 +31,21 @@ from .soil_params import (
     G_Y_LO,
 )
 
+#: The kernels, helpers first (what :func:`bsc_gym.envs.lazy.jit_functions` compiles).
+KERNELS = ("_relax_pair", "relax_tiles", "cut_swept", "window", "mark", "edge_depth",
+           "soil_step", "profile_bins")
 
-@njit("int64(float64[:, ::1], int64, int64, int64, int64, float64, float64)", cache=True)
+#: Explicit signatures on the helpers the kernels call with literal ints: without them
+#: numba compiles a specialization per literal (each costs compile time at a cold start).
+JIT_OPTIONS = {
+    "_relax_pair": {"signature": "int64(float64[:, ::1], int64, int64, int64, int64, "
+                                 "float64, float64)"},
+    "window": {"signature": "UniTuple(int64, 4)(float64, float64, float64, float64, int64, "
+                            "float64[::1], int64, int64)"},
+    "mark": {"signature": "boolean(boolean[:, ::1], int64, int64, int64, int64, int64)"},
+}
+
+
 def _relax_pair(h, i0, j0, i1, j1, limit, tol):  # pragma: no cover
     """Move a quarter of the pair's excess height difference downhill.
 
@@ -51,7 +64,6 @@ def _relax_pair(h, i0, j0, i1, j1, limit, tol):  # pragma: no cover
     return 2 if abs(e) > tol else 1
 
 
-@njit(cache=True)
 def relax_tiles(h, tiles, moved, tile, max_x, max_y, passes, tol):  # pragma: no cover
     """Angle-of-repose passes over the active tiles of ``h``.
 
@@ -118,7 +130,6 @@ def relax_tiles(h, tiles, moved, tile, max_x, max_y, passes, tol):  # pragma: no
     return visited, changed
 
 
-@njit(cache=True)
 def cut_swept(h, xs, ys, r0, r1, c0, c1, p0, p1, lat, half_w, half_cell, floor, room,
               cell_area, dh):  # pragma: no cover
     """Lower the cells swept by an edge moving ``p0 -> p1`` to its height; returns m³.
@@ -183,10 +194,6 @@ def cut_swept(h, xs, ys, r0, r1, c0, c1, p0, p1, lat, half_w, half_cell, floor, 
 #: out as :mod:`.soil_params` says.
 
 
-#: Explicit signatures on the helpers the kernels call with literal ints: without them
-#: numba compiles a specialization per literal (each costs compile time at a cold start).
-@njit("UniTuple(int64, 4)(float64, float64, float64, float64, int64, float64[::1], int64, "
-      "int64)", cache=True)
 def window(x_lo, x_hi, y_lo, y_hi, margin, g, ny, nx):  # pragma: no cover
     """Row/column bounds ``(r0, r1, c0, c1)`` (exclusive) of the cells over a box.
 
@@ -199,7 +206,6 @@ def window(x_lo, x_hi, y_lo, y_hi, margin, g, ny, nx):  # pragma: no cover
     return max(r0, 0), min(r1, ny), max(c0, 0), min(c1, nx)
 
 
-@njit("boolean(boolean[:, ::1], int64, int64, int64, int64, int64)", cache=True)
 def mark(tiles, tile, r0, r1, c0, c1):  # pragma: no cover
     """Mark the tiles over rows ``r0:r1``, columns ``c0:c1`` unsettled; False if empty."""
     if r0 >= r1 or c0 >= c1:
@@ -210,7 +216,6 @@ def mark(tiles, tile, r0, r1, c0, c1):  # pragma: no cover
     return True
 
 
-@njit(cache=True)
 def edge_depth(h, xs, ys, g, center, lateral, pad, reach):  # pragma: no cover
     """:meth:`~.soil.SoilGrid.depth_at` compiled: largest ``h - p_z`` around the edge.
 
@@ -238,7 +243,6 @@ def edge_depth(h, xs, ys, g, center, lateral, pad, reach):  # pragma: no cover
     return best
 
 
-@njit(cache=True)
 def soil_step(h, xs, ys, tiles, tile, passes, g, p0, p1, lat, cut_ok, room, bucket,
               retained, pour_max, truck, scratch, moved):  # pragma: no cover
     """One control period of v0's soil bookkeeping after the physics step, fused.
@@ -331,7 +335,6 @@ def soil_step(h, xs, ys, tiles, tile, passes, g, p0, p1, lat, cut_ok, room, buck
 # ------------------------------------------------------------------ numpy's sums, compiled
 
 
-@njit(cache=True)
 def profile_bins(h, r0, r1, starts, widths, strip, out):  # pragma: no cover
     """Mean height of rows ``r0:r1`` in bins along x, as numpy computes it.
 

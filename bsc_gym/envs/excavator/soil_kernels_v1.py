@@ -1,11 +1,12 @@
-"""Compiled inner loops of the v1 soil model (numba): two layers, swell, avalanches.
+"""Inner loops of the v1 soil model (plain Python for numba): two layers, swell, avalanches.
 
 Heights: ``h`` is the soil surface, ``f`` (``<= h``) the surface of the undisturbed
 (in-situ, "bank") soil; between them lies loosened soil, ``swell`` times as voluminous
 as the bank soil it came from. Mass is bank volume x bank density, with a loose layer
 of thickness ``t`` holding the bank volume ``t / swell``. Every kernel moves soil so
 that this mass is conserved exactly up to rounding. Each kernel touches only a window
-of cells or the active tiles (``tiles``), as the v0 kernels of :mod:`.soil_kernels`.
+of cells or the active tiles (``tiles``), as the v0 kernels of :mod:`.soil_kernels`,
+and runs as they do: interpreted for a grid's first calls, then compiled by numba.
 """
 
 from __future__ import annotations
@@ -13,10 +14,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+#: The kernels, helpers first (what :func:`bsc_gym.envs.lazy.jit_functions` compiles).
+KERNELS = ("_move", "_pair", "relax8", "probe_edge", "cut_v1", "pour_samples")
+
+#: ``_pair`` is inlined into :func:`relax8` when compiled.
+JIT_OPTIONS = {"_pair": {"inline": "always"}}
 
 
-@njit(cache=True)
 def _move(h, f, i0, j0, i1, j1, e, swell, floor):  # pragma: no cover
     """Move ``e`` of height from cell 0 down to cell 1: loose soil first, then firm.
 
@@ -37,7 +42,6 @@ def _move(h, f, i0, j0, i1, j1, e, swell, floor):  # pragma: no cover
     return loose + firm
 
 
-@njit(cache=True, inline="always")
 def _pair(h, f, i0, j0, i1, j1, limit, swell, floor, omega):  # pragma: no cover
     """Bring a pair of cells toward the repose slope; returns the height moved.
 
@@ -52,7 +56,6 @@ def _pair(h, f, i0, j0, i1, j1, limit, swell, floor, omega):  # pragma: no cover
     return 0.0
 
 
-@njit(cache=True)
 def relax8(h, f, tiles, tile, dx, dy, tan_repose, swell, floor, max_passes, tol,
            omega):  # pragma: no cover
     """Avalanche the active tiles to the angle of repose; returns (passes, cells visited).
@@ -138,7 +141,6 @@ def relax8(h, f, tiles, tile, dx, dy, tan_repose, swell, floor, max_passes, tol,
     return passes, visited
 
 
-@njit(cache=True)
 def probe_edge(h, f, xs, ys, r0, r1, c0, c1, p, lat, fwd, half_w, reach,
                ahead):  # pragma: no cover
     """What the cutting edge at ``p`` is buried in; returns (firm, total, loose ahead).
@@ -178,7 +180,6 @@ def probe_edge(h, f, xs, ys, r0, r1, c0, c1, p, lat, fwd, half_w, reach,
     return firm, total, loose
 
 
-@njit(cache=True)
 def cut_v1(h, f, xs, ys, r0, r1, c0, c1, p0, p1, lat, half_w, half_cell, floor, room,
            cell_area, swell, fwd, ahead, bulldoze):  # pragma: no cover
     """Cut the cells swept by the edge ``p0 -> p1``; returns (to bucket, pushed) [bank m³].
@@ -266,7 +267,6 @@ def cut_v1(h, f, xs, ys, r0, r1, c0, c1, p0, p1, lat, half_w, half_cell, floor, 
     return take, pushed
 
 
-@njit(cache=True)
 def pour_samples(h, x0, y0, dx, dy, c, u, v, n, each, truck):  # pragma: no cover
     """Drop soil from ``n x n`` points over the bucket mouth; returns landing counts.
 

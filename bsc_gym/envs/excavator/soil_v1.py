@@ -39,11 +39,18 @@ from typing import Any
 import numpy as np
 
 from ...validation import FloatArray, check_int, check_real
-from ..lazy import on_first_use
+from ..lazy import Kernels
 from .soil import EarthmovingEquation, G, GridSpec, SoilConfig, SoilGrid
 
-#: :mod:`.soil_kernels_v1` (numba), imported when the soil is first touched (cold start).
-_kernels = on_first_use(".soil_kernels_v1", __package__)
+#: :mod:`.soil_kernels_v1`, imported when the soil is first touched (cold start), run
+#: as :class:`~.soil.SoilGrid` runs v0's (interpreted for the first calls, then compiled).
+KERNELS_V1 = Kernels(".soil_kernels_v1", __package__, cache=True)
+
+#: Interpreted kernel calls of a v1 grid (as :data:`~.soil.INTERPRETED_CALLS`): a
+#: scripted first dig-and-dump cycle makes 104-106 (probe, cut, pour, relax; seeds 0-5)
+#: at ~1.8 ms a step interpreted against 0.15 ms compiled, more later: the switch comes
+#: early in the second cycle.
+INTERPRETED_CALLS_V1 = 150
 
 #: Tile edge [cells] of the v1 relaxation's active set (smaller than v0's 8: the
 #: iterated stencil's cost follows the active cells).
@@ -243,6 +250,9 @@ class SoilGridV1(SoilGrid):
     volumes: mass / ``density_kg_m3``.
     """
 
+    _KERNELS = KERNELS_V1
+    _INTERPRETED_CALLS = INTERPRETED_CALLS_V1
+
     def __init__(self, spec: GridSpec, config: SoilConfigV1,
                  heights: np.ndarray | None = None, firm: np.ndarray | None = None) -> None:
         super().__init__(spec, config, heights)
@@ -263,7 +273,7 @@ class SoilGridV1(SoilGrid):
         self.tiles = np.zeros((-(-spec.ny // TILE_V1), -(-spec.nx // TILE_V1)), dtype=bool)
         self.tan_repose = math.tan(math.radians(config.repose_angle_deg))
         self.passes = 0  # avalanche passes of the last relax() call
-        #: Whether a compiled soil kernel has run (the v1 world then compiles its circuit).
+        #: Whether a soil kernel has run, interpreted or compiled.
         self.kernels_used = False
         self._truck = np.zeros(4)
         self._vec = np.zeros((6, 2))
@@ -314,9 +324,9 @@ class SoilGridV1(SoilGrid):
             return 0.0, 0.0, 0.0
         reach = (reach_cells + 0.5) * cell
         self.kernels_used = True
-        firm, total, loose = _kernels().probe_edge(self.h, self.f, self.x, self.y, r0, r1, c0, c1,
-                                                   center, lateral, forward,
-                                                   0.5 * self.config.bucket_width_m, reach, ahead)
+        firm, total, loose = self.kernels().probe_edge(
+            self.h, self.f, self.x, self.y, r0, r1, c0, c1, center, lateral, forward,
+            0.5 * self.config.bucket_width_m, reach, ahead)
         return float(firm), float(total), float(loose)
 
     def depth_at(self, center: FloatArray, lateral: FloatArray, reach_cells: int = 2) -> float:
@@ -341,10 +351,10 @@ class SoilGridV1(SoilGrid):
             return 0.0, 0.0
         push = bool(cfg.bulldoze) and float(forward[0] ** 2 + forward[1] ** 2) > 0.25
         self.kernels_used = True
-        take, pushed = _kernels().cut_v1(self.h, self.f, self.x, self.y, r0, r1, c0, c1, center0,
-                                         center1, lateral, 0.5 * cfg.bucket_width_m, 0.5 * cell,
-                                         s.floor_z_m, max(room_m3, 0.0), s.cell_area_m2, self.swell,
-                                         forward, cfg.push_ahead_m, push)
+        take, pushed = self.kernels().cut_v1(
+            self.h, self.f, self.x, self.y, r0, r1, c0, c1, center0, center1, lateral,
+            0.5 * cfg.bucket_width_m, 0.5 * cell, s.floor_z_m, max(room_m3, 0.0),
+            s.cell_area_m2, self.swell, forward, cfg.push_ahead_m, push)
         if take > 0.0 or pushed > 0.0:
             self._mark(r0, r1, c0, c1)
         return float(take), float(pushed)
@@ -372,7 +382,7 @@ class SoilGridV1(SoilGrid):
         each = share * self.swell / s.cell_area_m2
         self._truck[:] = truck_box
         self.kernels_used = True
-        n_truck, n_grid, r_lo, r_hi, c_lo, c_hi = _kernels().pour_samples(
+        n_truck, n_grid, r_lo, r_hi, c_lo, c_hi = self.kernels().pour_samples(
             self.h, s.x0_m, s.y0_m, s.dx_m, s.dy_m, np.ascontiguousarray(center_xy[:2]),
             np.ascontiguousarray(length_xy[:2]), np.ascontiguousarray(width_xy[:2]), n,
             each, self._truck)
@@ -402,10 +412,9 @@ class SoilGridV1(SoilGrid):
             return
         s, cfg = self.spec, self.config
         self.kernels_used = True
-        passes, visited = _kernels().relax8(self.h, self.f, self.tiles, self.tile, s.dx_m,
-                                            s.dy_m, self.tan_repose, self.swell, s.floor_z_m,
-                                            cfg.relax_max_passes, cfg.relax_tol_m,
-                                            cfg.relax_overrelaxation)
+        passes, visited = self.kernels().relax8(
+            self.h, self.f, self.tiles, self.tile, s.dx_m, s.dy_m, self.tan_repose, self.swell,
+            s.floor_z_m, cfg.relax_max_passes, cfg.relax_tol_m, cfg.relax_overrelaxation)
         self.passes = int(passes)
         self.cells_relaxed = int(visited)
         self.version += 1

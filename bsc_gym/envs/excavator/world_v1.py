@@ -175,7 +175,7 @@ class ExcavatorWorldV1(ExcavatorWorld):
         density = scfg.density_kg_m3
         u = np.minimum(np.maximum(np.asarray(command, dtype=np.float64), -1.0), 1.0)
         q = d.qpos[self._qadr]
-        if not c.compiled and soil.kernels_used:
+        if not c.compiled and soil.kernels.compiled:
             c.compile()  # numba is compiling the soil's kernels anyway
         rates = c.step(u, q)  # (may compile after its interpreted steps)
         k = c.kernels
