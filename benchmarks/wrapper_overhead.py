@@ -219,7 +219,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", nargs="+", choices=PARTS, default=PARTS)
     args = parser.parse_args(argv)
     print(f"at start: {machine_line()}", flush=True)
-    compile_kernels()  # the excavator's compiled soil kernels from the first step
+    compile_kernels((0,))  # v0's compiled soil kernels from the first step
     for part in args.only:
         part_figures(part, args.repeats)
     for env_id, why in NOT_APPLICABLE.items():

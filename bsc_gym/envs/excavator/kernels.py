@@ -9,16 +9,24 @@ some 0.4 s of CPU to those interpreted calls; :func:`compile_kernels` skips them
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 
-def compile_kernels() -> None:
-    """From now on, new soil grids (v0 and v1) call the compiled kernels from their first call.
+from ...validation import check_int
+
+
+def compile_kernels(versions: Sequence[int] = (0, 1)) -> None:
+    """From now on, new soil grids of ``versions`` call the compiled kernels from their first call.
 
     numba is imported now; each kernel compiles (or loads from numba's cache) on its
-    first call, and a v1 circuit compiles at its first step along with its soil's.
-    Grids made before keep their own budget of interpreted calls.
+    first call, but for v0's helpers with explicit signatures, which compile now (0.45
+    s CPU on an empty cache); a v1 circuit compiles at its first step along with its
+    soil's kernels. Grids made before keep their own budget of interpreted calls.
+
+    Args:
+        versions: the task versions (0: ``soil_kernels``, 1: ``soil_kernels_v1``).
     """
     from .soil import KERNELS
     from .soil_v1 import KERNELS_V1
 
-    KERNELS.compiled()
-    KERNELS_V1.compiled()
+    for version in versions:
+        (KERNELS, KERNELS_V1)[check_int("versions", version, low=0, high=1)].compiled()
