@@ -71,6 +71,11 @@ def jit_functions(module: types.ModuleType, names: Sequence[str],
     return out
 
 
+def module_attribute(module: str, name: str) -> Any:
+    """The attribute ``name`` of the module ``module`` (imported if need be)."""
+    return getattr(importlib.import_module(module), name)
+
+
 class Kernels:
     """A module of plain kernel functions, and the same compiled by numba on first use.
 
@@ -78,16 +83,27 @@ class Kernels:
     (helpers first) and may give per-kernel numba options in ``JIT_OPTIONS`` (see
     :func:`jit_functions`); ``options`` apply to all of them (e.g. ``cache=True``).
 
+    One per module and process, kept as a module attribute ``home`` (``(module name,
+    attribute)``): it pickles as a reference to that attribute, so what holds it (a soil
+    grid, through :class:`InterpretedFirst`) pickles too and shares the process's
+    dispatchers when unpickled.
+
     Args:
         module: the module's name, relative to ``package``.
         package: the package it belongs to.
+        home: where this object is kept, ``(module name, attribute)``.
         **options: numba options of every kernel.
     """
 
-    def __init__(self, module: str, package: str, **options: Any) -> None:
+    def __init__(self, module: str, package: str, home: tuple[str, str], **options: Any
+                 ) -> None:
         self.plain = on_first_use(module, package)
+        self.home = home
         self._options = options
         self._compiled: types.SimpleNamespace | None = None
+
+    def __reduce__(self) -> tuple[Callable[[str, str], Any], tuple[str, str]]:
+        return module_attribute, self.home
 
     @property
     def built(self) -> bool:

@@ -357,3 +357,22 @@ def test_compile_kernels_makes_new_grids_start_compiled(monkeypatch):
         assert env.world.soil.kernels.compiled
     env.step(np.zeros(4, dtype=np.float32))
     assert env.world.circuit.compiled  # v1: with its soil's kernels
+
+
+def test_a_grid_pickles_with_a_reference_to_its_kernels():
+    """Envs pickle mid-episode (test_all_ids); a grid's kernels go as a reference to the
+    module's one :class:`~bsc_gym.envs.lazy.Kernels`, its count of interpreted calls as is."""
+    import pickle
+
+    g = _wavy_grid(4)
+    p0, p1, lat = np.array([0.5, 0.0, -0.04]), np.array([0.51, 0.0, -0.045]), np.array([0., 1.])
+    truck = np.array([0.0, 0.1, 0.5, 0.6])
+    g.step(p0, p1, lat, True, 3e-4, 0.0, 6e-4, 2e-8, truck)
+    clone = pickle.loads(pickle.dumps(g))
+    assert clone.kernels.kernels is soil_module.KERNELS
+    assert (clone.kernels.calls, clone.kernels.compiled) == (g.kernels.calls, g.kernels.compiled)
+    assert g.kernels.calls == 1 or g.kernels.compiled
+    out = [grid.step(p1, p1 + np.array([0.01, 0.0, -0.002]), lat, True, 3e-4, 0.0, 6e-4, 2e-8,
+                     truck) for grid in (g, clone)]
+    assert out[0] == out[1] and out[0][0] > 0.0
+    assert g.h.tobytes() == clone.h.tobytes()

@@ -48,7 +48,7 @@ TILE = 8
 ABOVE_SOIL_M = 1e-9
 
 #: :mod:`.soil_kernels`: its plain functions, and the same compiled by numba on first use.
-KERNELS = Kernels(".soil_kernels", __package__, cache=True)
+KERNELS = Kernels(".soil_kernels", __package__, home=(__name__, "KERNELS"), cache=True)
 
 #: Kernel calls a v0 grid makes interpreted (the kernels' own source, the same floats)
 #: before it switches to the compiled kernels, unless the process has them already. A

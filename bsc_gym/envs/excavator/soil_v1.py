@@ -44,7 +44,7 @@ from .soil import EarthmovingEquation, G, GridSpec, SoilConfig, SoilGrid
 
 #: :mod:`.soil_kernels_v1`, imported when the soil is first touched (cold start), run
 #: as :class:`~.soil.SoilGrid` runs v0's (interpreted for the first calls, then compiled).
-KERNELS_V1 = Kernels(".soil_kernels_v1", __package__, cache=True)
+KERNELS_V1 = Kernels(".soil_kernels_v1", __package__, home=(__name__, "KERNELS_V1"), cache=True)
 
 #: Interpreted kernel calls of a v1 grid (as :data:`~.soil.INTERPRETED_CALLS`): a
 #: scripted first dig-and-dump cycle makes 104-106 (probe, cut, pour, relax; seeds 0-5)
