@@ -539,8 +539,8 @@ class SoilGrid:
             # the strip's mean over rows, then the bins' means, compiled once the soil
             # kernels are (before, numpy's own: bit-identical, tested)
             self._profile = np.empty(n)
-            KERNELS.compiled().profile_bins(self.h, r0, r1, starts, widths, self._scratch[0],
-                                   self._profile)
+            KERNELS.compiled().profile_bins(self.h, r0, r1, starts, widths,
+                                            self._scratch[0], self._profile)
         else:  # not compiled yet, empty bins (more bins than columns: numpy's warnings)
             # or very wide ones
             self._profile = np.add.reduceat(self.h[r0:r1].mean(axis=0), starts) / widths
