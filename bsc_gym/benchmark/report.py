@@ -47,6 +47,34 @@ def per_operator(rows: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
+def unfinished_lines(rows: pd.DataFrame, label: str = "") -> list[str]:
+    """A note on the runs that did not finish their cycles (empty when every run did).
+
+    :func:`per_operator` averages the cycles a run finished, so a run that finished none
+    has no cycle time and leaves its condition's ``n`` and means, and one that finished
+    some is averaged over those (a stall in its last cycle is not counted): said under
+    the table rather than left to the reader to find in the ``n`` column.
+    """
+    runs = rows.drop_duplicates("run_id")
+    short = runs[runs["completed_cycles"] < runs["cycles_requested"]]
+    if short.empty:
+        return []
+    none = short[short["completed_cycles"] == 0]
+    some = short[short["completed_cycles"] > 0]
+
+    def count(part: pd.DataFrame) -> str:
+        return ", ".join(f"{c} {n}" for c, n in part.groupby("condition").size().items())
+
+    text = f"{label}{len(short)} of {len(runs)} runs did not finish their cycles within the " \
+        "episode"
+    if len(none):
+        text += f"; finished none, so left out of their condition's n and means: " \
+            f"{count(none)}"
+    if len(some):
+        text += f"; averaged over the cycles they finished: {count(some)}"
+    return ["", text + "."]
+
+
 def summary_table(per_op: pd.DataFrame) -> pd.DataFrame:
     """``summary.csv``: one row per condition with means and 95 % t-intervals."""
     rows = []

@@ -48,3 +48,19 @@ def test_execute_labels_each_cycle_in_kg_and_lb():
     kg, lb = rows["cycle_kg"].iloc[0], rows["cycle_lb"].iloc[0]
     assert kg > 0.1
     assert lb == pytest.approx(kg / KG_PER_LB)
+
+
+def test_runs_that_did_not_finish_their_cycles_are_said_under_the_table():
+    from bsc_gym.benchmark.report import unfinished_lines
+
+    rows = frame().assign(run_id=lambda d: d["operator_id"],
+                          completed_cycles=lambda d: d["operator_id"].map({"a": 2, "b": 1,
+                                                                           "c": 0}),
+                          cycles_requested=2)
+    (blank, text), = [unfinished_lines(rows, "stop: ")]
+    assert blank == "" and text.startswith("stop: 2 of 3 runs did not finish")
+    assert "finished none, so left out of their condition's n and means: manual 1" in text
+    assert "averaged over the cycles they finished: manual 1." in text
+    # c has no cycle time, so the table's n leaves it out: the note is what says so
+    assert "c" not in set(per_operator(rows)["operator_id"])
+    assert unfinished_lines(rows[rows["operator_id"] == "a"]) == []

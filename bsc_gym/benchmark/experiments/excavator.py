@@ -26,7 +26,7 @@ from .. import plots
 from .. import report as _report
 from ..pool import completed
 from ..protocol import CONTROL_CONDITIONS, OperatorSpec, RunSpec, joint_trace
-from ..report import fmt, per_operator, summary_table, write_report
+from ..report import fmt, per_operator, summary_table, unfinished_lines, write_report
 from ..runs import (
     Options,
     cached_model,
@@ -493,7 +493,7 @@ def seed_6_3(opts: Options) -> pathlib.Path:
         "own dig, lift and dump points, sees the bucket with errors that grow with distance "
         "and depth, and moves the sticks through an inverse model of its own; none reads "
         "the plan's joint-space subgoals. *oracle* and *random* are controls, not "
-        "assistance conditions.", ""] + condition_table(summary, ref)
+        "assistance conditions.", ""] + condition_table(summary, ref) + unfinished_lines(rows)
     lines += ["", "Paired, per operator (manual -> BSC):", ""] + stats_lines(per_op, "manual",
                                                                           "bsc", opts)
     for cond in CONTROL_CONDITIONS:
@@ -597,7 +597,7 @@ def plan_following(opts: Options) -> list[str]:
              "The earlier human models: they servo toward the plan's joint-space subgoals, "
              "visited in the order the ESTM prior encodes, so BSC's intent estimate matches "
              "them by construction. Their demonstrator's model is learned the same way.", ""]
-    lines += condition_table(summary, DISSERTATION["seed-6.3"])
+    lines += condition_table(summary, DISSERTATION["seed-6.3"]) + unfinished_lines(rows)
     lines += ["", "Paired (manual -> BSC), plan-following operators:", ""]
     lines += stats_lines(per_op, "manual", "bsc", opts, scope="plan-following")
     return lines + [""]
@@ -800,6 +800,7 @@ def seed_6_4(opts: Options) -> pathlib.Path:
                      f"({fmt(r['cycle_time_s_ci_low'])}-{fmt(r['cycle_time_s_ci_high'])}) | "
                      f"{fmt(ref['cycle_time_s'][cond])} | " + " | ".join(cells) +
                      f" | {', '.join(str(v) for v in ref['sand_lb_per_block'][cond])} |")
+    lines += unfinished_lines(rows)
     lines += ["", "Paired, per operator (manual -> BSC; manual -> BSC/SA; BSC -> BSC/SA):", ""]
     for a, b in (("manual", "bsc"), ("manual", "bsc_sa"), ("bsc", "bsc_sa")):
         lines += [f"**{a} -> {b}**", ""] + stats_lines(per_op, a, b, opts) + [""]
@@ -971,6 +972,8 @@ def conflict(opts: Options) -> pathlib.Path:
         tables_stats = stats_lines(per_op, "bsc", "bsc_noca", opts, scope=response)
         lines_stats = ["", f"Paired, {response}: BSC/CA -> BSC without CA", ""] + tables_stats
         tables[-1].attrs["stats"] = lines_stats
+    for response, r in zip(("stop", "reverse"), every_rows, strict=True):
+        lines += unfinished_lines(r, f"{response}: ")
     for t in tables:
         lines += t.attrs["stats"]
     pd.concat(tables).to_csv(opts.out / "summary.csv", index=False)
