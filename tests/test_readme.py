@@ -63,8 +63,9 @@ def test_main_job_table_is_what_the_main_job_writes(tmp_path):
 def test_main_job_pooled_figures(tmp_path):
     """The README's pooled figures over the five seed sets: the main command itself.
 
-    ~10 min on 2 cores, so outside the default run (``python -m pytest -m full_job``;
-    the first set's tables are checked by every run); the stop's checklist runs it.
+    5-10 min on 2 cores (5.4 min at load ~1, 10.4 at load 4-6), so outside the default
+    run (``python -m pytest -m full_job``; the first set's tables are checked by every
+    run); the stop's checklist runs it.
     """
     from bsc_gym.cli import main
 

@@ -649,13 +649,11 @@ def variant_effect(specs: list[RunSpec], rows: pd.DataFrame) -> dict[str, float]
     """
     runs = rows.drop_duplicates("run_id").set_index("run_id")
     times = novice_times(specs, rows)
-    change, sand, manual, bsc, match, dist, unfinished = [], [], [], [], [], [], 0
+    change, sand, match, dist, unfinished = [], [], [], [], 0
     kg = rows[rows["cycle"] > 0].groupby("run_id")["cycle_kg"].mean()
     for p in times.itertuples():
         ids = {"manual": p.manual_id, "bsc": p.bsc_id}
         tm, tb = p.manual_s, p.bsc_s
-        manual.append(tm)
-        bsc.append(tb)
         change.append(100.0 * (tb - tm) / tm)
         km, kb = kg.get(ids["manual"], math.nan), kg.get(ids["bsc"], math.nan)
         sand.append(100.0 * (kb - km) / km if km > 0 else math.nan)
@@ -675,8 +673,10 @@ def variant_effect(specs: list[RunSpec], rows: pd.DataFrame) -> dict[str, float]
             "median_change_pct": med(change),
             "mean_change_pct": float(np.mean(change)) if change else math.nan,
             "n_pairs": len(change), "faster_with_bsc": int(np.sum(np.asarray(change) < 0)),
-            "eval_manual_cycle_s": float(np.mean(manual)) if manual else math.nan,
-            "eval_bsc_cycle_s": float(np.mean(bsc)) if bsc else math.nan,
+            "eval_manual_cycle_s": float(np.mean(times["manual_s"].to_numpy()))
+            if len(times) else math.nan,
+            "eval_bsc_cycle_s": float(np.mean(times["bsc_s"].to_numpy()))
+            if len(times) else math.nan,
             "sand_change_pct": med(sand), "intent_match": med(match),
             "goal_to_subgoal_m": med(dist), "unfinished_runs": unfinished}
 
